@@ -117,16 +117,19 @@ fn harmonic_below_resonance_matches_linear_model() {
     assert!((sph / linear - 1.0).abs() < 0.15, "SPH {sph} m against linear {linear} m");
 }
 
-/// The same run on 1 and on 2 threads gives bitwise the same outputs.
+/// The same run on 1, 2 and 3 threads gives bitwise the same outputs, for both schemes (their
+/// pair loops split the work into blocks that do not depend on the thread count).
 #[test]
-fn identical_on_one_and_two_threads() {
-    let scene = seed(20, 1.5);
-    let go = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| run(Model::with_initial_mode(&scene, 0.05).unwrap(), 0.3, 0.05, |t| (3.0 * t).sin()).1)
-    };
-    let (one, two) = (go(1), go(2));
-    assert_eq!(one, two);
+fn identical_on_one_two_and_three_threads() {
+    for scene in [seed(20, 1.5), delta(20, 1.5)] {
+        let go = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| run(Model::with_initial_mode(&scene, 0.05).unwrap(), 0.3, 0.05, |t| (3.0 * t).sin()).1)
+        };
+        let one = go(1);
+        assert_eq!(one, go(2), "{:?}", scene.method);
+        assert_eq!(one, go(3), "{:?}", scene.method);
+    }
 }
 
 /// A blow-up is reported with its time and cause, and the model stays at its last good state.

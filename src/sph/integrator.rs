@@ -6,7 +6,6 @@
 //! raising its order: AB1 on the first step, AB2, AB3, then AB4. The start-up error (O(Δt²) once)
 //! is far below the spatial error of SPH at any practical resolution.
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Most rates kept (the order of the method).
@@ -65,10 +64,7 @@ impl History {
         let past: Vec<f64> = since_last.into_iter().chain(self.steps.iter().copied()).take(ORDER - 1).collect();
         let k = 1 + past.len().min(self.rates.len());
         let w = weights(dt, &past[..k - 1]);
-        (0..newest.len())
-            .into_par_iter()
-            .map(|i| w[0] * newest[i] + (1..k).map(|j| w[j] * self.rates[j - 1][i]).sum::<f64>())
-            .collect()
+        (0..newest.len()).map(|i| w[0] * newest[i] + (1..k).map(|j| w[j] * self.rates[j - 1][i]).sum::<f64>()).collect()
     }
 }
 

@@ -123,6 +123,15 @@ impl Kernel {
             Kernel::Wendland(k) => k.w(r),
         }
     }
+
+    /// (dW/dr)/r [1/m⁴], for tests (the rate loop calls each kernel's own, monomorphised).
+    #[cfg(test)]
+    pub fn grad_factor(&self, r: f64) -> f64 {
+        match self {
+            Kernel::Spiky(k) => k.grad_factor(r),
+            Kernel::Wendland(k) => k.grad_factor(r),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -131,13 +140,6 @@ mod tests {
 
     fn kernels() -> [(&'static str, Kernel); 2] {
         [("spiky", Kernel::Spiky(Spiky::new(0.2))), ("wendland", Kernel::Wendland(Wendland::new(0.075)))]
-    }
-
-    fn grad(k: Kernel, r: f64) -> f64 {
-        match k {
-            Kernel::Spiky(k) => k.grad_factor(r),
-            Kernel::Wendland(k) => k.grad_factor(r),
-        }
     }
 
     #[test]
@@ -160,7 +162,7 @@ mod tests {
                 let r = s * k.radius();
                 let e = 1e-7 * k.radius();
                 let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
-                assert!((grad(k, r) * r - fd).abs() < 1e-5 * fd.abs().max(1.0), "{name} at r = {r}");
+                assert!((k.grad_factor(r) * r - fd).abs() < 1e-5 * fd.abs().max(1.0), "{name} at r = {r}");
             }
         }
     }
@@ -178,7 +180,7 @@ mod tests {
                     let r = (i as f64).hypot(j as f64) * dx;
                     if r > 0.0 && r < k.radius() {
                         // φ = y: (φⱼ − φᵢ)(∇ᵢW)_y = (j dx)·f·(−j dx).
-                        s -= dx * dx * (j as f64 * dx).powi(2) * grad(k, r);
+                        s -= dx * dx * (j as f64 * dx).powi(2) * k.grad_factor(r);
                     }
                 }
             }

@@ -6,6 +6,10 @@
 //! One step, in order ([`SphModel::step`]): pressures from densities → ghosts → cell list →
 //! rates at tₙ → time step → AB update of ρ and u → Heun update of x → wall collisions → checks →
 //! commit. A step that fails its checks is not committed: the model stays at its last good state.
+//!
+//! Only the pair loops ([`rates`]) run in parallel. The per-particle updates are serial: over a
+//! few thousand particles, waking the pool's threads costs more than the loop (measured: the
+//! element-wise loops in parallel made one step no faster on one thread and slower on two).
 
 mod eos;
 mod integrator;
@@ -29,7 +33,6 @@ use neighbourhood::Neighbourhood;
 use neighbours::CellList;
 pub use particles::Particles;
 use rates::{Dissipation, PairList, RateInputs, Terms};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use surface::SurfaceProbe;
 use wall_pressure::PressureProbe;
@@ -174,7 +177,7 @@ impl SphModel {
     fn rates(&self, p: &Particles, a_x: f64, terms: Terms) -> (Vec<f64>, u64, Option<(Neighbourhood, PairList)>) {
         let pressure = pressures(&self.eos, p);
         let nb = self.neighbourhood(p, &pressure, a_x);
-        let (rates, pairs, list) = rates::rates(&nb, p, &pressure, &self.rate_inputs(a_x), terms);
+        let (rates, pairs, list) = rates::rates(&nb, p, &self.rate_inputs(a_x), terms);
         (rates, pairs, list.map(|list| (nb, list)))
     }
 
@@ -194,8 +197,11 @@ impl SphModel {
             TimeStepPolicy::Adaptive => {
                 let n = self.particles.len();
                 let dx = self.scene.dx();
-                let speed = (0..n).map(|i| self.particles.u[i].hypot(self.particles.v[i])).fold(0.0, f64::max);
-                let accel = (0..n).map(|i| rates[n + i].hypot(rates[2 * n + i])).fold(0.0, f64::max);
+                // The largest squared norms, one square root each (hypot per particle cost 3 % of a step).
+                let max_norm =
+                    |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(x, y)| x * x + y * y).fold(0.0, f64::max).sqrt();
+                let speed = max_norm(&self.particles.u, &self.particles.v);
+                let accel = max_norm(&rates[n..2 * n], &rates[2 * n..]);
                 let nu = self.scene.fluid.viscosity / self.scene.fluid.density;
                 let acoustic = dx / (self.eos.sound_speed() + speed);
                 let force = if accel > 0.0 { (dx / accel).sqrt() } else { f64::INFINITY };
@@ -272,21 +278,20 @@ impl SphModel {
         let n = p.len();
         let h = 0.5 * dt;
         let half = Particles {
-            x: (0..n).into_par_iter().map(|i| p.x[i] + h * p.u[i]).collect(),
-            y: (0..n).into_par_iter().map(|i| p.y[i] + h * p.v[i]).collect(),
-            u: (0..n).into_par_iter().map(|i| p.u[i] + h * rates[n + i]).collect(),
-            v: (0..n).into_par_iter().map(|i| p.v[i] + h * rates[2 * n + i]).collect(),
-            rho: (0..n).into_par_iter().map(|i| p.rho[i] + h * rates[i]).collect(),
+            x: (0..n).map(|i| p.x[i] + h * p.u[i]).collect(),
+            y: (0..n).map(|i| p.y[i] + h * p.v[i]).collect(),
+            u: (0..n).map(|i| p.u[i] + h * rates[n + i]).collect(),
+            v: (0..n).map(|i| p.v[i] + h * rates[2 * n + i]).collect(),
+            rho: (0..n).map(|i| p.rho[i] + h * rates[i]).collect(),
             m: p.m.clone(),
         };
         let (mid, pairs, _) = self.rates(&half, a_mid, Terms::All);
-        let u: Vec<f64> = (0..n).into_par_iter().map(|i| p.u[i] + dt * mid[n + i]).collect();
-        let v: Vec<f64> = (0..n).into_par_iter().map(|i| p.v[i] + dt * mid[2 * n + i]).collect();
+        let u: Vec<f64> = (0..n).map(|i| p.u[i] + dt * mid[n + i]).collect();
+        let v: Vec<f64> = (0..n).map(|i| p.v[i] + dt * mid[2 * n + i]).collect();
         let new = Particles {
-            x: (0..n).into_par_iter().map(|i| half.x[i] + h * u[i]).collect(),
-            y: (0..n).into_par_iter().map(|i| half.y[i] + h * v[i]).collect(),
+            x: (0..n).map(|i| half.x[i] + h * u[i]).collect(),
+            y: (0..n).map(|i| half.y[i] + h * v[i]).collect(),
             rho: (0..n)
-                .into_par_iter()
                 .map(|i| {
                     let eps = -mid[i] / half.rho[i] * dt;
                     p.rho[i] * (2.0 - eps) / (2.0 + eps)
@@ -314,17 +319,16 @@ impl SphModel {
         let p = &self.particles;
         let n = p.len();
         let kicked = Particles {
-            u: (0..n).into_par_iter().map(|i| p.u[i] + dt * rates[n + i]).collect(),
-            v: (0..n).into_par_iter().map(|i| p.v[i] + dt * rates[2 * n + i]).collect(),
+            u: (0..n).map(|i| p.u[i] + dt * rates[n + i]).collect(),
+            v: (0..n).map(|i| p.v[i] + dt * rates[2 * n + i]).collect(),
             ..p.clone()
         };
         nb.set_velocities(&kicked.u, &kicked.v);
         let drho = rates::continuity_over(list, &nb, &kicked, &self.rate_inputs(a_now));
         Particles {
-            x: (0..n).into_par_iter().map(|i| p.x[i] + dt * kicked.u[i]).collect(),
-            y: (0..n).into_par_iter().map(|i| p.y[i] + dt * kicked.v[i]).collect(),
+            x: (0..n).map(|i| p.x[i] + dt * kicked.u[i]).collect(),
+            y: (0..n).map(|i| p.y[i] + dt * kicked.v[i]).collect(),
             rho: (0..n)
-                .into_par_iter()
                 .map(|i| {
                     let eps = -drho[i] / p.rho[i] * dt;
                     p.rho[i] * (2.0 - eps) / (2.0 + eps)
@@ -337,18 +341,18 @@ impl SphModel {
 
 /// Gauge pressures of all particles from their densities.
 fn pressures(eos: &Tait, p: &Particles) -> Vec<f64> {
-    p.rho.par_iter().map(|&r| eos.pressure(r)).collect()
+    p.rho.iter().map(|&r| eos.pressure(r)).collect()
 }
 
 /// The seed scheme's update: AB increments of ρ and u (from [`History::increments`]), Heun for x.
 fn ab4_heun(old: &Particles, inc: &[f64], dt: f64) -> Particles {
     let n = old.len();
-    let rho = (0..n).into_par_iter().map(|i| old.rho[i] + inc[i]).collect();
-    let u: Vec<f64> = (0..n).into_par_iter().map(|i| old.u[i] + inc[n + i]).collect();
-    let v: Vec<f64> = (0..n).into_par_iter().map(|i| old.v[i] + inc[2 * n + i]).collect();
+    let rho = (0..n).map(|i| old.rho[i] + inc[i]).collect();
+    let u: Vec<f64> = (0..n).map(|i| old.u[i] + inc[n + i]).collect();
+    let v: Vec<f64> = (0..n).map(|i| old.v[i] + inc[2 * n + i]).collect();
     Particles {
-        x: (0..n).into_par_iter().map(|i| old.x[i] + 0.5 * dt * (old.u[i] + u[i])).collect(),
-        y: (0..n).into_par_iter().map(|i| old.y[i] + 0.5 * dt * (old.v[i] + v[i])).collect(),
+        x: (0..n).map(|i| old.x[i] + 0.5 * dt * (old.u[i] + u[i])).collect(),
+        y: (0..n).map(|i| old.y[i] + 0.5 * dt * (old.v[i] + v[i])).collect(),
         rho,
         u,
         v,
@@ -384,7 +388,7 @@ impl TankModel for SphModel {
                 cause: FailureCause::TimeBackwards { requested: t_end, current: self.time },
             });
         }
-        // The steps run on a worker of the current thread pool: a step has a dozen short parallel
+        // The steps run on a worker of the current thread pool: a step has one or two parallel pair
         // loops, and each started from outside the pool would hand work across threads (measured:
         // a quarter of the time in the kernel's scheduler with one thread).
         if rayon::current_thread_index().is_some() {
@@ -480,5 +484,60 @@ mod tests {
         assert_eq!(momentum[n..], all[n..]);
         assert!(momentum[..n].iter().all(|&r| r == 0.0));
         assert_eq!(pairs, all_pairs);
+    }
+
+    /// The pair loop (each pair once, in blocks of cell rows) gives the rates of the direct double
+    /// sum of the module's equations over every fluid particle and every neighbour, for both
+    /// schemes, with viscosity large enough to count and (delta) artificial viscosity on.
+    #[test]
+    fn pair_loop_matches_the_direct_double_sum() {
+        for method in [Method::Seed, Method::Delta] {
+            let mut scene =
+                Scene { method, sph: crate::scene::SphSettings { nx: 20, ..Default::default() }, ..Scene::default() };
+            scene.fluid.viscosity = 5.0;
+            scene.delta.artificial_viscosity = 0.05;
+            let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
+            model.advance(0.3, &|t| 2.0 * t).unwrap();
+            let a_x = 0.7;
+            let (rates, _, _) = model.rates(&model.particles, a_x, Terms::All);
+            let p = &model.particles;
+            let nb = model.neighbourhood(p, &pressures(&model.eos, p), a_x);
+            let c = model.rate_inputs(a_x);
+            let (k, d) = (model.kernel, c.dissipation);
+            let eta2 = 0.01 * (k.radius() / if method == Method::Delta { 2.0 } else { 1.0 }).powi(2);
+            let n = p.len();
+            let mut worst: f64 = 0.0;
+            for i in 0..n {
+                let q = nb.packed.iter().find(|q| q.x == p.x[i] && q.y == p.y[i]).unwrap();
+                let (mut drho, mut ax, mut ay, mut scale) = (0.0, c.body.0, c.body.1, [0f64; 3]);
+                for o in &nb.packed {
+                    let (dx, dy, du, dv) = (q.x - o.x, q.y - o.y, q.u - o.u, q.v - o.v);
+                    let r2 = dx * dx + dy * dy;
+                    if r2 == 0.0 || r2 >= k.radius().powi(2) {
+                        continue;
+                    }
+                    let f = k.grad_factor(r2.sqrt());
+                    let ux = du * dx + dv * dy;
+                    let dynamic = (o.rho - q.rho) + d.rho0_over_c2 * (c.body.0 * dx + c.body.1 * dy);
+                    let ddrho = o.m * f * ux - 2.0 * d.diffusion * o.m / o.rho * dynamic * f;
+                    let pi = if ux < 0.0 {
+                        -d.artificial_viscosity * ux / (0.5 * (q.rho + o.rho) * (r2 + eta2))
+                    } else {
+                        0.0
+                    };
+                    let pres = -o.m * (q.p_over_rho2 + o.p_over_rho2 + pi) * f;
+                    let visc = o.m * 2.0 * c.viscosity / (q.rho * o.rho) * f * r2 / (r2 + eta2);
+                    let (dax, day) = (pres * dx + visc * du, pres * dy + visc * dv);
+                    (drho, ax, ay) = (drho + ddrho, ax + dax, ay + day);
+                    scale = [scale[0] + ddrho.abs(), scale[1] + dax.abs(), scale[2] + day.abs()];
+                }
+                for (got, want, s) in
+                    [(rates[i], drho, scale[0]), (rates[n + i], ax, scale[1]), (rates[2 * n + i], ay, scale[2])]
+                {
+                    worst = worst.max((got - want).abs() / s.max(1e-300));
+                }
+            }
+            assert!(worst < 1e-12, "{method:?}: largest difference {worst:e} of the sum of |terms|");
+        }
     }
 }

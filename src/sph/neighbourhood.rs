@@ -4,7 +4,6 @@
 use super::neighbours::CellList;
 use super::particles::Particles;
 use super::walls::{Ghosts, Mirror};
-use rayon::prelude::*;
 
 /// What the rate loop reads of a neighbour, packed into one cache line.
 #[derive(Clone, Copy, Debug, Default)]
@@ -16,10 +15,18 @@ pub struct Packed {
     pub v: f64,
     /// p/ρ² [m²/s²·m³/kg … Pa·m⁶/kg²].
     pub p_over_rho2: f64,
-    /// Mass m [kg/m], volume m/ρ [m²] and density ρ [kg/m³].
+    /// Mass m [kg/m], density ρ [kg/m³] and its inverse.
     pub m: f64,
-    pub volume: f64,
     pub rho: f64,
+    pub inv_rho: f64,
+}
+
+impl Packed {
+    /// Volume m/ρ [m²].
+    #[inline]
+    pub fn volume(&self) -> f64 {
+        self.m * self.inv_rho
+    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -48,7 +55,6 @@ impl Neighbourhood {
             if i < n { (fluid, i, p[i]) } else { (&ghosts.points, i - n, ghosts.p[i - n]) }
         };
         self.packed = (0..order.len())
-            .into_par_iter()
             .map(|k| {
                 let (s, i, p) = source(k);
                 Packed {
@@ -58,12 +64,12 @@ impl Neighbourhood {
                     v: s.v[i],
                     p_over_rho2: p / (s.rho[i] * s.rho[i]),
                     m: s.m[i],
-                    volume: s.m[i] / s.rho[i],
                     rho: s.rho[i],
+                    inv_rho: 1.0 / s.rho[i],
                 }
             })
             .collect();
-        self.p = (0..order.len()).into_par_iter().map(|k| source(k).2).collect();
+        self.p = (0..order.len()).map(|k| source(k).2).collect();
         self.fluid = order.iter().map(|&k| (k as usize) < n).collect();
         self.mirror = order
             .iter()
@@ -78,7 +84,7 @@ impl Neighbourhood {
     /// Gives every point the velocity of its fluid particle in (`u`, `v`) [m/s], mirrored for
     /// ghosts: the same neighbourhood after a velocity update at fixed positions.
     pub fn set_velocities(&mut self, u: &[f64], v: &[f64]) {
-        self.packed.par_iter_mut().zip(&self.mirror).for_each(|(q, m)| {
+        self.packed.iter_mut().zip(&self.mirror).for_each(|(q, m)| {
             q.u = m.su * u[m.source as usize];
             q.v = m.sv * v[m.source as usize];
         });

@@ -3,8 +3,15 @@
 //! (cx−2 … cx+2) of one row are contiguous in the sorted order and a particle's neighbours lie in
 //! five contiguous index ranges. Half-radius cells cover 6.25 r² around a particle instead of the
 //! 9 r² of radius-sized cells: half of the candidates are true neighbours instead of a third.
+//!
+//! The pair loops visit each pair once, from the point that comes first in the sorted order: its
+//! forward stencil is the rest of its own row's range and the two rows above. Such a stencil
+//! reaches at most two rows up, so blocks of [`BLOCK_ROWS`] rows only ever reach into the next block.
 
 use std::ops::Range;
+
+/// Cell rows per block of the pair loops (see [`CellList::block_bounds`]).
+pub const BLOCK_ROWS: usize = 2;
 
 #[derive(Clone, Debug, Default)]
 pub struct CellList {
@@ -41,8 +48,9 @@ impl CellList {
 
     #[inline]
     fn cell_coords(&self, x: f64, y: f64) -> (usize, usize) {
-        let cx = ((x - self.x0) * self.inv_cell).floor().clamp(2.0, (self.ncx - 3) as f64) as usize;
-        let cy = ((y - self.y0) * self.inv_cell).floor().clamp(2.0, (self.ncy - 3) as f64) as usize;
+        // Clamped to ≥ 2 first, so that the cast's truncation is the floor.
+        let cx = ((x - self.x0) * self.inv_cell).clamp(2.0, (self.ncx - 3) as f64) as usize;
+        let cy = ((y - self.y0) * self.inv_cell).clamp(2.0, (self.ncy - 3) as f64) as usize;
         (cx, cy)
     }
 
@@ -87,6 +95,28 @@ impl CellList {
         };
         [row(cy - 2), row(cy - 1), row(cy), row(cy + 1), row(cy + 2)]
     }
+
+    /// The three sorted-index ranges holding every point after sorted position `k` (the point at
+    /// (x, y)) within one radius of it: each pair of points is in exactly one of their forward stencils.
+    #[inline]
+    pub fn forward_stencil(&self, k: usize, x: f64, y: f64) -> [Range<usize>; 3] {
+        let (cx, cy) = self.cell_coords(x, y);
+        let row = |r: usize| {
+            let c = r * self.ncx + cx;
+            self.cell_start[c - 2] as usize..self.cell_start[c + 3] as usize
+        };
+        [k + 1..row(cy).end, row(cy + 1), row(cy + 2)]
+    }
+
+    /// Sorted positions where each block of [`BLOCK_ROWS`] cell rows starts, then the end: the points
+    /// of block b are `bounds[b] .. bounds[b + 1]`, and their forward stencils reach no further
+    /// than block b + 1.
+    pub fn block_bounds(&self) -> Vec<usize> {
+        (0..self.ncy.div_ceil(BLOCK_ROWS))
+            .map(|b| self.cell_start[b * BLOCK_ROWS * self.ncx] as usize)
+            .chain(std::iter::once(self.order.len()))
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -122,5 +152,43 @@ mod tests {
             let brute: Vec<usize> = (0..xs.len()).filter(|&j| (xs[i] - xs[j]).hypot(ys[i] - ys[j]) < r).collect();
             assert_eq!(found, brute);
         }
+    }
+
+    /// Forward stencils find every pair within the radius exactly once, and reach no further than
+    /// the next block.
+    #[test]
+    fn forward_stencils_find_each_pair_once() {
+        let mut s: u64 = 777;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (xs, ys): (Vec<f64>, Vec<f64>) = (0..600).map(|_| (-0.3 + 3.6 * rnd(), -0.3 + 2.6 * rnd())).unzip();
+        let r = 0.2;
+        let mut cl = CellList::new(0.0, 3.0, 0.0, 2.0, r);
+        cl.build(&xs, &ys);
+        let sorted = |k: usize| cl.order()[k] as usize;
+        let bounds = cl.block_bounds();
+        let mut found = Vec::new();
+        for k in 0..xs.len() {
+            let (x, y) = (xs[sorted(k)], ys[sorted(k)]);
+            let block = bounds.partition_point(|&b| b <= k) - 1;
+            for l in cl.forward_stencil(k, x, y).into_iter().flatten() {
+                if (x - xs[sorted(l)]).hypot(y - ys[sorted(l)]) < r {
+                    assert!(l < bounds[(block + 2).min(bounds.len() - 1)], "pair reaches beyond the next block");
+                    let (i, j) = (sorted(k), sorted(l));
+                    found.push((i.min(j), i.max(j)));
+                }
+            }
+        }
+        let n = found.len();
+        found.sort();
+        found.dedup();
+        assert_eq!(found.len(), n, "a pair was found twice");
+        let brute = (0..xs.len())
+            .flat_map(|i| (i + 1..xs.len()).map(move |j| (i, j)))
+            .filter(|&(i, j)| (xs[i] - xs[j]).hypot(ys[i] - ys[j]) < r)
+            .count();
+        assert_eq!(n, brute);
     }
 }

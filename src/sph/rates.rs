@@ -13,6 +13,16 @@
 //! The viscous term is the first-derivative Laplacian of Monaghan (1995, the paper's ref. 16; also
 //! Morris et al. 1997): eq. (5) prints its factors in a loose order, and this is the form that
 //! approximates μ∇²u. The body force per unit mass in the tank frame is b = (−a_x, −g).
+//!
+//! Every term is antisymmetric in the pair, so each pair is evaluated once (Newton's third law),
+//! from whichever of its points comes first in the cell order, and its terms are added to both:
+//! duᵢ/dt += mⱼ gᵢⱼ and duⱼ/dt −= mᵢ gᵢⱼ, with
+//! gᵢⱼ = −(pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ + 2μ/(ρᵢρⱼ) (xᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + 0.01h²) uᵢⱼ
+//! (ghosts receive nothing). The points are swept in
+//! blocks of cell rows ([`BLOCK_ROWS`](super::neighbours::BLOCK_ROWS)), one parallel task each,
+//! whose pairs reach only into the next block: a task sums into its own block and into a spill
+//! for the next, added after all tasks. No two tasks write one sum, and every sum is taken in the
+//! same order whatever the number of threads.
 
 use super::kernel::{Kernel, SmoothingKernel};
 use super::neighbourhood::{Neighbourhood, Packed};
@@ -49,163 +59,215 @@ pub struct RateInputs {
     pub dissipation: Dissipation,
 }
 
-/// Particles per parallel task of the pair loops (and per chunk of a [`PairList`]).
-const CHUNK: usize = 64;
-
 /// The interacting pairs of one evaluation and their kernel-gradient factors, kept so that a second
 /// pass at the same positions (the continuity pass of the symplectic-Euler step) needs no
-/// neighbour search, square root or kernel: per chunk of [`CHUNK`] particles, in loop order.
+/// neighbour search, square root or kernel: per block, in loop order.
 #[derive(Clone, Debug, Default)]
 pub struct PairList {
-    chunks: Vec<PairChunk>,
+    blocks: Vec<PairBlock>,
 }
 
 #[derive(Clone, Debug, Default)]
-struct PairChunk {
-    /// `ends[j]`: the end in `k`/`f` of the pairs of the chunk's particle j.
+struct PairBlock {
+    /// `ends[a]`: the end in `b`/`f` of the pairs of the block's a-th point.
     ends: Vec<u32>,
-    /// Index of the neighbour in the neighbourhood's points, and ∇W/r of the pair.
-    k: Vec<u32>,
+    /// Sorted position of the pair's second point, and ∇W/r of the pair.
+    b: Vec<u32>,
     f: Vec<f64>,
 }
 
-/// Rates of all fluid particles, flattened as [ρ̇…, u̇…, v̇…], and the number of interacting pairs.
+/// Rates of one point, in the cell order of the neighbourhood: [dρ/dt, du/dt, dv/dt].
+type Rate = [f64; 3];
+
+/// Rates of all fluid particles, flattened as [ρ̇…, u̇…, v̇…], and the number of interactions
+/// (terms one particle receives from one neighbour: two per fluid pair, one per fluid–ghost pair).
 /// With [`Terms::Momentum`], the pairs are kept for [`continuity_over`].
-pub fn rates(
-    nb: &Neighbourhood,
-    fluid: &Particles,
-    pressure: &[f64],
-    c: &RateInputs,
-    terms: Terms,
-) -> (Vec<f64>, u64, Option<PairList>) {
+pub fn rates(nb: &Neighbourhood, fluid: &Particles, c: &RateInputs, terms: Terms) -> (Vec<f64>, u64, Option<PairList>) {
     // One monomorphised loop per kernel and set of terms: no per-pair test of what to compute.
-    match (c.kernel, terms) {
-        (Kernel::Spiky(k), Terms::All) => rates_with::<_, false>(k, nb, fluid, pressure, c),
-        (Kernel::Wendland(k), Terms::All) => rates_with::<_, false>(k, nb, fluid, pressure, c),
-        (Kernel::Spiky(k), Terms::Momentum) => rates_with::<_, true>(k, nb, fluid, pressure, c),
-        (Kernel::Wendland(k), Terms::Momentum) => rates_with::<_, true>(k, nb, fluid, pressure, c),
+    let (rates, pairs, list) = match (c.kernel, terms) {
+        (Kernel::Spiky(k), Terms::All) => pair_loop::<_, false>(k, nb, c),
+        (Kernel::Wendland(k), Terms::All) => pair_loop::<_, false>(k, nb, c),
+        (Kernel::Spiky(k), Terms::Momentum) => pair_loop::<_, true>(k, nb, c),
+        (Kernel::Wendland(k), Terms::Momentum) => pair_loop::<_, true>(k, nb, c),
+    };
+    let mut out = vec![0.0; 3 * fluid.len()];
+    let n = fluid.len();
+    for (k, r) in rates.iter().enumerate() {
+        if nb.fluid[k] {
+            let i = nb.mirror[k].source as usize;
+            (out[i], out[n + i], out[2 * n + i]) = (r[0], r[1] + c.body.0, r[2] + c.body.1);
+        }
     }
+    (out, pairs, list)
 }
 
 /// The density rates [ρ̇…] over the pairs of `list` (kept at the same positions), with the
 /// neighbourhood's current velocities: the same figures as the density rates of [`Terms::All`].
 pub fn continuity_over(list: &PairList, nb: &Neighbourhood, fluid: &Particles, c: &RateInputs) -> Vec<f64> {
-    let mut drho = vec![0.0; fluid.len()];
-    drho.par_chunks_mut(CHUNK).zip(list.chunks.par_iter()).enumerate().for_each(|(chunk_index, (out, chunk))| {
+    let bounds = nb.cells.block_bounds();
+    let (rates, _) = by_blocks(nb, |block, sums| {
+        let kept = &list.blocks[block];
+        let first = bounds[block];
         let mut start = 0;
-        for (j, (out, &end)) in out.iter_mut().zip(&chunk.ends).enumerate() {
-            let i = chunk_index * CHUNK + j;
-            let (xi, yi, ui, vi, rhoi) = (fluid.x[i], fluid.y[i], fluid.u[i], fluid.v[i], fluid.rho[i]);
-            let mut d = 0.0;
-            for (&k, &f) in chunk.k[start..end as usize].iter().zip(&chunk.f[start..end as usize]) {
-                let q = &nb.packed[k as usize];
-                let (dx, dy) = (xi - q.x, yi - q.y);
-                add_continuity(&mut d, q, f, (dx, dy), (ui - q.u, vi - q.v), rhoi, c);
+        for (a, &end) in (first..).zip(&kept.ends) {
+            let qa = &nb.packed[a];
+            let mut drho = 0.0;
+            for (&b, &f) in kept.b[start..end as usize].iter().zip(&kept.f[start..end as usize]) {
+                let b = b as usize;
+                let (ca, cb) = continuity(qa, &nb.packed[b], f, c);
+                drho += ca;
+                if nb.fluid[b] {
+                    sums[b - first][0] += cb;
+                }
             }
-            *out = d;
+            if nb.fluid[a] {
+                sums[a - first][0] += drho;
+            }
             start = end as usize;
         }
     });
+    let mut drho = vec![0.0; fluid.len()];
+    for (k, r) in rates.iter().enumerate() {
+        if nb.fluid[k] {
+            drho[nb.mirror[k].source as usize] = r[0];
+        }
+    }
     drho
 }
 
-/// Adds pair (i, q)'s terms of dρᵢ/dt to `drho`: f = ∇W/r, (dx, dy) = xᵢⱼ, (du, dv) = uᵢⱼ.
+/// Pair (a, b)'s terms of dρₐ/dt and dρ_b/dt: f = ∇W/r.
 #[inline(always)]
-fn add_continuity(
-    drho: &mut f64,
-    q: &Packed,
-    f: f64,
-    (dx, dy): (f64, f64),
-    (du, dv): (f64, f64),
-    rhoi: f64,
-    c: &RateInputs,
-) {
+fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
+    let (dx, dy) = (qa.x - qb.x, qa.y - qb.y);
+    let div = f * ((qa.u - qb.u) * dx + (qa.v - qb.v) * dy);
+    let (mut ca, mut cb) = (qb.m * div, qa.m * div);
     let d = &c.dissipation;
-    *drho += q.m * f * (du * dx + dv * dy);
     if d.diffusion > 0.0 {
-        // b·(xⱼ − xᵢ) = −b·xᵢⱼ; (xⱼ − xᵢ)·∇ᵢW = −f r².
-        let dynamic = (q.rho - rhoi) + d.rho0_over_c2 * (c.body.0 * dx + c.body.1 * dy);
-        *drho -= 2.0 * d.diffusion * q.volume * dynamic * f;
+        // ψₐ_b·∇ₐW = −2 D f with D = (ρ_b − ρₐ) + ρ0 b·xₐ_b/c0², and ψ_bₐ·∇_bW = +2 D f.
+        let dynamic = (qb.rho - qa.rho) + d.rho0_over_c2 * (c.body.0 * dx + c.body.1 * dy);
+        let diffused = 2.0 * d.diffusion * dynamic * f;
+        ca -= qb.volume() * diffused;
+        cb += qa.volume() * diffused;
     }
+    (ca, cb)
 }
 
-/// The pair loop; MOMENTUM_ONLY: without the density rates, the pairs kept for [`continuity_over`].
-fn rates_with<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
+/// Runs `sweep(block, sums)` for every block of the neighbourhood's cell list (see
+/// [`CellList::block_bounds`](super::neighbours::CellList::block_bounds)), one parallel task each,
+/// where `sums` holds the block's points and then the next block's (its spill), from the block's
+/// first point on; then adds each block's spill to the next block. Returns the rates of all points
+/// in cell order, and what each sweep returned.
+fn by_blocks<T: Send>(nb: &Neighbourhood, sweep: impl Fn(usize, &mut [Rate]) -> T + Sync) -> (Vec<Rate>, Vec<T>) {
+    let bounds = nb.cells.block_bounds();
+    let blocks = bounds.len() - 1;
+    // One task per block: halving the range as rayon does by default left one thread the fluid
+    // and the other the empty rows above it.
+    let swept: Vec<(Vec<Rate>, Vec<Rate>, T)> = (0..blocks)
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|block| {
+            // One buffer for both, so that a sum needs no test of which it falls in.
+            let mut own = vec![[0.0; 3]; bounds[(block + 2).min(blocks)] - bounds[block]];
+            let t = sweep(block, &mut own);
+            let spill = own.split_off(bounds[block + 1] - bounds[block]);
+            (own, spill, t)
+        })
+        .collect();
+    let mut rates = Vec::with_capacity(nb.packed.len());
+    let mut results = Vec::with_capacity(blocks);
+    let mut below: Vec<Rate> = Vec::new();
+    for (own, spill, t) in swept {
+        rates.extend(
+            own.iter()
+                .zip(below.iter().chain(std::iter::repeat(&[0.0; 3])))
+                .map(|(r, s)| [r[0] + s[0], r[1] + s[1], r[2] + s[2]]),
+        );
+        results.push(t);
+        below = spill;
+    }
+    (rates, results)
+}
+
+/// The pair loop over all points in cell order, rates in cell order; MOMENTUM_ONLY: without the
+/// density rates, the pairs kept for [`continuity_over`].
+fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     kernel: K,
     nb: &Neighbourhood,
-    fluid: &Particles,
-    pressure: &[f64],
     c: &RateInputs,
-) -> (Vec<f64>, u64, Option<PairList>) {
-    let n = fluid.len();
+) -> (Vec<Rate>, u64, Option<PairList>) {
     let r2max = kernel.radius() * kernel.radius();
     let eta2 = 0.01 * kernel.h() * kernel.h();
     let two_mu = 2.0 * c.viscosity;
     let d = c.dissipation;
     let artificial = d.artificial_viscosity > 0.0;
-    let mut out = vec![0.0; 3 * n];
-    let (drho_out, accel) = out.split_at_mut(n);
-    let (ax_out, ay_out) = accel.split_at_mut(n);
-    let chunks: Vec<(u64, PairChunk)> = drho_out
-        .par_chunks_mut(CHUNK)
-        .zip(ax_out.par_chunks_mut(CHUNK))
-        .zip(ay_out.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(chunk_index, ((drho_out, ax_out), ay_out))| {
-            let mut kept = PairChunk::default();
-            if MOMENTUM_ONLY {
-                // Room for the pairs of a packed lattice (≈ 30 each at h = 1.5 Δx): no regrowth.
-                let room = 40 * drho_out.len();
-                (kept.ends, kept.k, kept.f) =
-                    (Vec::with_capacity(drho_out.len()), Vec::with_capacity(room), Vec::with_capacity(room));
-            }
-            let mut pairs = 0u64;
-            for j in 0..drho_out.len() {
-                let i = chunk_index * CHUNK + j;
-                let (xi, yi, ui, vi, rhoi) = (fluid.x[i], fluid.y[i], fluid.u[i], fluid.v[i], fluid.rho[i]);
-                let pi = pressure[i] / (rhoi * rhoi);
-                let (mut drho, mut ax, mut ay) = (0.0, 0.0, 0.0);
-                let visc_i = two_mu / rhoi;
-                for range in nb.cells.stencil(xi, yi) {
-                    let first = range.start;
-                    for (offset, q) in nb.packed[range].iter().enumerate() {
-                        let (dx, dy) = (xi - q.x, yi - q.y);
-                        let r2 = dx * dx + dy * dy;
-                        // r2 == 0: the particle itself (or a ghost exactly on it), no direction.
-                        if r2 >= r2max || r2 == 0.0 {
-                            continue;
-                        }
-                        let f = kernel.grad_factor(r2.sqrt());
-                        let (du, dv) = (ui - q.u, vi - q.v);
-                        if !MOMENTUM_ONLY {
-                            add_continuity(&mut drho, q, f, (dx, dy), (du, dv), rhoi, c);
-                        }
-                        let mut pres = -q.m * (pi + q.p_over_rho2) * f;
-                        let visc = visc_i * q.volume * f * r2 / (r2 + eta2);
-                        let ux = du * dx + dv * dy;
-                        if artificial && ux < 0.0 {
-                            let pi_ij = -d.artificial_viscosity * ux / (0.5 * (rhoi + q.rho) * (r2 + eta2));
-                            pres -= q.m * pi_ij * f;
-                        }
-                        ax += pres * dx + visc * du;
-                        ay += pres * dy + visc * dv;
-                        if MOMENTUM_ONLY {
-                            kept.k.push((first + offset) as u32);
-                            kept.f.push(f);
-                        }
-                        pairs += 1;
+    let bounds = nb.cells.block_bounds();
+    let (rates, swept) = by_blocks(nb, |block, sums| {
+        let first = bounds[block];
+        let mut kept = PairBlock::default();
+        if MOMENTUM_ONLY {
+            // Room for the pairs of a packed lattice (≈ 15 per point at h = 1.5 Δx): no regrowth.
+            let points = bounds[block + 1] - bounds[block];
+            (kept.ends, kept.b, kept.f) =
+                (Vec::with_capacity(points), Vec::with_capacity(20 * points), Vec::with_capacity(20 * points));
+        }
+        let mut pairs = 0u64;
+        for a in bounds[block]..bounds[block + 1] {
+            let qa = &nb.packed[a];
+            let fa = nb.fluid[a];
+            let (mut ra, visc_a) = ([0.0; 3], two_mu * qa.inv_rho);
+            for range in nb.cells.forward_stencil(a, qa.x, qa.y) {
+                let start = range.start;
+                for (offset, (qb, &fb)) in nb.packed[range.clone()].iter().zip(&nb.fluid[range]).enumerate() {
+                    let b = start + offset;
+                    // Ghosts do not interact with each other.
+                    if !(fa || fb) {
+                        continue;
                     }
+                    let (dx, dy) = (qa.x - qb.x, qa.y - qb.y);
+                    let r2 = dx * dx + dy * dy;
+                    // r2 == 0: a ghost exactly on its particle, no direction.
+                    if r2 >= r2max || r2 == 0.0 {
+                        continue;
+                    }
+                    let f = kernel.grad_factor(r2.sqrt());
+                    let (du, dv) = (qa.u - qb.u, qa.v - qb.v);
+                    let mut pres = -(qa.p_over_rho2 + qb.p_over_rho2) * f;
+                    let ux = du * dx + dv * dy;
+                    if artificial {
+                        // Approaching pairs only, without a branch on the pair (it would be unpredictable).
+                        pres += d.artificial_viscosity * ux.min(0.0) * f / (0.5 * (qa.rho + qb.rho) * (r2 + eta2));
+                    }
+                    let visc = visc_a * qb.inv_rho * f * r2 / (r2 + eta2);
+                    let (gx, gy) = (pres * dx + visc * du, pres * dy + visc * dv);
+                    let (ca, cb) = if MOMENTUM_ONLY { (0.0, 0.0) } else { continuity(qa, qb, f, c) };
+                    ra[0] += ca;
+                    ra[1] += qb.m * gx;
+                    ra[2] += qb.m * gy;
+                    if fb {
+                        let rb = &mut sums[b - first];
+                        rb[0] += cb;
+                        rb[1] -= qa.m * gx;
+                        rb[2] -= qa.m * gy;
+                    }
+                    if MOMENTUM_ONLY {
+                        kept.b.push(b as u32);
+                        kept.f.push(f);
+                    }
+                    pairs += fa as u64 + fb as u64;
                 }
-                if MOMENTUM_ONLY {
-                    kept.ends.push(kept.k.len() as u32);
-                }
-                drho_out[j] = drho;
-                ax_out[j] = ax + c.body.0;
-                ay_out[j] = ay + c.body.1;
             }
-            (pairs, kept)
-        })
-        .collect();
-    let pairs = chunks.iter().map(|c| c.0).sum();
-    (out, pairs, MOMENTUM_ONLY.then(|| PairList { chunks: chunks.into_iter().map(|c| c.1).collect() }))
+            if MOMENTUM_ONLY {
+                kept.ends.push(kept.b.len() as u32);
+            }
+            if fa {
+                let r = &mut sums[a - first];
+                r[0] += ra[0];
+                r[1] += ra[1];
+                r[2] += ra[2];
+            }
+        }
+        (pairs, kept)
+    });
+    let pairs = swept.iter().map(|s| s.0).sum();
+    (rates, pairs, MOMENTUM_ONLY.then(|| PairList { blocks: swept.into_iter().map(|s| s.1).collect() }))
 }

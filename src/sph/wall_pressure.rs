@@ -29,7 +29,7 @@ impl PressureProbe {
         let (mut weight, mut corrected, mut paper) = (0.0, 0.0, 0.0);
         nb.for_each_within(x, y, self.kernel.radius(), |k, dx, dy, r2| {
             let q = &nb.packed[k];
-            let wv = self.kernel.w(r2.sqrt()) * q.volume;
+            let wv = self.kernel.w(r2.sqrt()) * q.volume();
             paper += nb.p[k] * wv;
             if nb.fluid[k] {
                 weight += wv;
