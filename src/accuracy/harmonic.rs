@@ -1,11 +1,16 @@
-//! A small harmonic base acceleration, a_x = 0.05 sin(ωt) m/s², at ω = r·ω1 below, near (0.9) and
-//! above the first sloshing mode of the 3 m tank at H = 2 m, from rest. The figure is the steady
-//! (forced) amplitude of η_left against linear theory's frequency response: both are taken by
-//! [`forced_amplitude`] from the run's whole history, the start-up transient fitted as free
-//! oscillation in the first three antisymmetric modes (with no damping to speak of it never dies
-//! out: near resonance it beats with period 2π/(ω1 − ω) = 10 T1 ≈ 20 s). The linear model's history
-//! fitted so gives its steady amplitude exactly (its transient is exactly those modes). At
-//! 0.05 m/s² the response stays a few centimetres, where linear theory holds.
+//! A small harmonic base acceleration a_x = A r(t) sin(ωt) at ω = r·ω1 below, near (0.9) and above
+//! the first sloshing mode of the 3 m tank at H = 2 m, from rest. The figure is the steady (forced)
+//! amplitude of η_left against linear theory's frequency response.
+//!
+//! The forcing is ramped in, r(t) = (1 − cos(πt/T_ramp))/2 over `ramp` seconds, and the amplitude is
+//! fitted over the following `window` seconds by [`forced_amplitude`] (forced sine plus free
+//! oscillation in the first three modes). Without the ramp, the start-up transient is as large as the
+//! forced response and never dies out (no damping to speak of); near resonance the two are 0.1 ω1
+//! apart, less than half a beat within an affordable run, and splitting them was measured to be
+//! ill-conditioned (delta nx = 30 at 0.9 ω1: +8.8 % from rest, −9.4 % ramped, the latter as linear
+//! theory predicts from the scheme's period error). A is chosen per frequency so that linear
+//! theory's steady wall amplitude is [`RESPONSE`]: large against the particles' noise at the wall
+//! (≈1 mm at nx = 60), small enough for linear theory (k a ≈ 0.02).
 
 use super::{Case, Config, Measurement, simulate};
 use crate::analysis::forced_amplitude;
@@ -13,31 +18,41 @@ use crate::linear::LinearModel;
 use crate::model::Model;
 use crate::scene::Method;
 
-/// Amplitude of the base acceleration [m/s²].
-const AMPLITUDE: f64 = 0.05;
+/// Linear theory's steady wall amplitude [m] at the chosen forcing.
+pub const RESPONSE: f64 = 0.02;
 /// Still-water depth [m].
 const FILL: f64 = 2.0;
 /// How far (relative) a scheme's mode frequencies may be off linear theory's, for the fit's scan.
 const SPREAD: f64 = 0.03;
 
-pub fn measure(config: Config, ratio: f64, duration: f64) -> Result<Measurement, crate::Error> {
+pub fn measure(config: Config, ratio: f64, ramp: f64, window: f64) -> Result<Measurement, crate::Error> {
     let case = Case {
         name: format!("harmonic ω={ratio}ω1"),
         error: "|η_steady/η_steady,linear − 1|".into(),
-        second: "η_steady,linear [m]".into(),
+        second: "base acceleration amplitude [m/s²]".into(),
     };
     let scene = config.scene(FILL);
     let linear_scene = crate::Scene { method: Method::Linear, ..scene.clone() };
     let periods = LinearModel::periods(&linear_scene);
     let free = [0, 1, 2].map(|k| std::f64::consts::TAU / periods[k]);
     let omega = ratio * free[0];
-    let a_x = move |t: f64| AMPLITUDE * (omega * t).sin();
+    let forcing = |amplitude: f64| {
+        move |t: f64| {
+            let r = if t < ramp { 0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()) } else { 1.0 };
+            amplitude * r * (omega * t).sin()
+        }
+    };
     let steady = |run: &super::Timed| {
-        let t: Vec<f64> = run.outputs.iter().map(|o| o.time).collect();
-        let eta: Vec<f64> = run.outputs.iter().map(|o| o.eta_left).collect();
+        let (t, eta): (Vec<f64>, Vec<f64>) =
+            run.outputs.iter().filter(|o| o.time > ramp).map(|o| (o.time, o.eta_left)).unzip();
         forced_amplitude(&t, &eta, omega, free, SPREAD).unwrap_or(f64::NAN)
     };
-    let reference = steady(&simulate(Model::new(&linear_scene)?, duration, 0.01, &a_x, &mut |_| ()));
-    let run = simulate(Model::new(&scene)?, duration, 0.01, &a_x, &mut |_| ());
-    Ok(Measurement::new(&case, config, ((steady(&run) / reference - 1.0).abs(), reference), &run))
+    let linear = |amplitude| -> Result<super::Timed, crate::Error> {
+        Ok(simulate(Model::new(&linear_scene)?, ramp + window, 0.01, &forcing(amplitude), &mut |_| ()))
+    };
+    // Linear theory is linear: one run at unit amplitude gives the amplitude of the wanted response.
+    let amplitude = RESPONSE / steady(&linear(1.0)?);
+    let reference = steady(&linear(amplitude)?);
+    let run = simulate(Model::new(&scene)?, ramp + window, 0.01, &forcing(amplitude), &mut |_| ());
+    Ok(Measurement::new(&case, config, ((steady(&run) / reference - 1.0).abs(), amplitude), &run))
 }

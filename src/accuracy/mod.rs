@@ -165,9 +165,11 @@ pub struct Plan {
     /// Still-water depths [m] of the free decays, and their length [s].
     pub decay_fills: Vec<f64>,
     pub decay_duration: f64,
-    /// Forcing frequencies of the harmonic case, as multiples of ω1 (H = 2 m), and their length [s].
+    /// Forcing frequencies of the harmonic case, as multiples of ω1 (H = 2 m), the forcing's ramp
+    /// and the fitted window after it [s].
     pub harmonic_ratios: Vec<f64>,
-    pub harmonic_duration: f64,
+    pub harmonic_ramp: f64,
+    pub harmonic_window: f64,
     /// The part [start, end] [s] of the record that is run, from rest at its start (None: all of it).
     pub record_window: Option<(f64, f64)>,
     /// The run the record case compares against, and runs of the record case only (beyond
@@ -219,7 +221,8 @@ impl Plan {
             decay_fills: vec![2.0, 1.5],
             decay_duration: 4.0,
             harmonic_ratios: vec![0.5, 0.9, 1.3],
-            harmonic_duration: 8.0,
+            harmonic_ramp: 10.0,
+            harmonic_window: 15.0,
             record_window: None,
             record_reference: Config::sph(Delta, 120, Adaptive).at_cfl(1.0),
             record_extra: Vec::new(),
@@ -239,8 +242,9 @@ impl Plan {
             configs: vec![Config::linear(), Config::sph(Seed, 20, Adaptive), Config::sph(Delta, 20, Adaptive)],
             decay_fills: vec![2.0],
             decay_duration: 3.0,
-            harmonic_ratios: vec![0.9],
-            harmonic_duration: 2.0,
+            harmonic_ratios: vec![0.5],
+            harmonic_ramp: 3.0,
+            harmonic_window: 5.0,
             record_window: Some((11.0, 13.0)),
             record_reference: Config::sph(Delta, 30, Adaptive),
             record_extra: Vec::new(),
@@ -304,7 +308,7 @@ pub fn run(
         }
         for &ratio in plan.harmonic_ratios.iter().filter(|_| runs(CaseKind::Harmonic)) {
             for &config in &plan.configs {
-                keep(harmonic::measure(config, ratio, plan.harmonic_duration)?);
+                keep(harmonic::measure(config, ratio, plan.harmonic_ramp, plan.harmonic_window)?);
             }
         }
         let mut reference_cpu = 0.0;
