@@ -15,11 +15,12 @@
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
 /// Measured error of the `delta` scheme by resolution: the steady wall-elevation amplitude under
-/// harmonic excitation near the first mode (0.9 ω1) against linear theory, the regime that dominates a
-/// record's sloshing (`slosh bench accuracy`, docs/accuracy.csv: 8.8 % at nx = 30, 4.7 % at nx = 60,
-/// first-order convergence; nx = 120 extrapolated). Below the mode the error is 1.3–1.9 %, above it a
-/// resolution-independent 9 %; over the whole KOBE record nx = 30 and 60 are 26 % and 14 % (RMS of
-/// η_left) from nx = 120.
+/// harmonic excitation near the first mode (0.9 ω1) against linear theory, as the harmonic case
+/// measured it until session 3 (from rest, 8 s: 8.8 % at nx = 30, 4.7 % at nx = 60, first-order;
+/// nx = 120 extrapolated). That fit was found ill-conditioned near resonance; the ramped case now
+/// measures 7.2 % and 10.8 % at the wall (−9.4 % at x = 0.75 m, nx = 60), an error that does not fall
+/// with resolution there. Over the whole KOBE record nx = 30 and 60 are 26 % and 12 % (RMS of η_left)
+/// from nx = 120. The table is kept until an error model that converges replaces it (README).
 pub const DELTA_ERRORS: [(usize, f64); 3] = [(30, 0.088), (60, 0.047), (120, 0.024)];
 
 /// Coarsest resolution used when the liquid hits the roof.
