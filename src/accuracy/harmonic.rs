@@ -10,7 +10,9 @@
 //! ill-conditioned (delta nx = 30 at 0.9 ω1: +8.8 % from rest, −9.4 % ramped, the latter as linear
 //! theory predicts from the scheme's period error). A is chosen per frequency so that linear
 //! theory's steady wall amplitude is [`RESPONSE`]: large against the particles' noise at the wall
-//! (≈1 mm at nx = 60), small enough for linear theory (k a ≈ 0.02).
+//! (≈1 mm at nx = 60), small enough for linear theory (k a ≈ 0.02). The second figure is the same
+//! error at [`INTERIOR`], two kernel radii and more from the wall at every resolution run: the
+//! schemes' wall error is local to the wall (README), and this one shows the bulk's.
 
 use super::{Case, Config, Measurement, simulate};
 use crate::analysis::forced_amplitude;
@@ -20,6 +22,8 @@ use crate::scene::Method;
 
 /// Linear theory's steady wall amplitude [m] at the chosen forcing.
 pub const RESPONSE: f64 = 0.02;
+/// Where the second figure is taken [m from the left wall].
+pub const INTERIOR: f64 = 0.75;
 /// Still-water depth [m].
 const FILL: f64 = 2.0;
 /// How far (relative) a scheme's mode frequencies may be off linear theory's, for the fit's scan.
@@ -29,9 +33,9 @@ pub fn measure(config: Config, ratio: f64, ramp: f64, window: f64) -> Result<Mea
     let case = Case {
         name: format!("harmonic ω={ratio}ω1"),
         error: "|η_steady/η_steady,linear − 1|".into(),
-        second: "base acceleration amplitude [m/s²]".into(),
+        second: format!("same at x = {INTERIOR} m"),
     };
-    let scene = config.scene(FILL);
+    let scene = crate::Scene { probes: vec![INTERIOR], ..config.scene(FILL) };
     let linear_scene = crate::Scene { method: Method::Linear, ..scene.clone() };
     let periods = LinearModel::periods(&linear_scene);
     let free = [0, 1, 2].map(|k| std::f64::consts::TAU / periods[k]);
@@ -42,17 +46,20 @@ pub fn measure(config: Config, ratio: f64, ramp: f64, window: f64) -> Result<Mea
             amplitude * r * (omega * t).sin()
         }
     };
+    // Steady amplitudes at the wall and at the interior probe.
     let steady = |run: &super::Timed| {
-        let (t, eta): (Vec<f64>, Vec<f64>) =
-            run.outputs.iter().filter(|o| o.time > ramp).map(|o| (o.time, o.eta_left)).unzip();
-        forced_amplitude(&t, &eta, omega, free, SPREAD).unwrap_or(f64::NAN)
+        let after: Vec<_> = run.outputs.iter().filter(|o| o.time > ramp).collect();
+        let t: Vec<f64> = after.iter().map(|o| o.time).collect();
+        let fit = |eta: Vec<f64>| forced_amplitude(&t, &eta, omega, free, SPREAD).unwrap_or(f64::NAN);
+        (fit(after.iter().map(|o| o.eta_left).collect()), fit(after.iter().map(|o| o.eta_probes[0]).collect()))
     };
     let linear = |amplitude| -> Result<super::Timed, crate::Error> {
         Ok(simulate(Model::new(&linear_scene)?, ramp + window, 0.01, &forcing(amplitude), &mut |_| ()))
     };
     // Linear theory is linear: one run at unit amplitude gives the amplitude of the wanted response.
-    let amplitude = RESPONSE / steady(&linear(1.0)?);
-    let reference = steady(&linear(amplitude)?);
+    let amplitude = RESPONSE / steady(&linear(1.0)?).0;
+    let (wall, interior) = steady(&linear(amplitude)?);
     let run = simulate(Model::new(&scene)?, ramp + window, 0.01, &forcing(amplitude), &mut |_| ());
-    Ok(Measurement::new(&case, config, ((steady(&run) / reference - 1.0).abs(), amplitude), &run))
+    let (sph_wall, sph_interior) = steady(&run);
+    Ok(Measurement::new(&case, config, ((sph_wall / wall - 1.0).abs(), (sph_interior / interior - 1.0).abs()), &run))
 }
