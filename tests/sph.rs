@@ -167,6 +167,33 @@ fn delta_hydrostatic_rest() {
     assert!(out.iter().all(|o| o.escaped == 0.0));
 }
 
+/// Hydrostatics in the tank frame: a constant horizontal base acceleration a, ramped in slowly,
+/// tilts the surface to the plane of slope a/g, η(x) = (a/g)(L/2 − x). The ghosts must carry the
+/// horizontal body force for the liquid next to the wall to see it (without it: −6.8 % at 0.15 m).
+/// Measured at nx = 20: −1.9 % at the wall, +1.9 % at 0.15 m, +4.4 % at 0.75 m. At the default
+/// stiffness k = 200: the tilt depends on it far more than compression explains (k = 100: −6.3 %,
+/// k = 40: −29 % at the wall; cause open, README).
+#[test]
+fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
+    let (a, ramp) = (0.3, 10.0);
+    let mut scene = delta(20, 2.0);
+    scene.sph.stiffness = 200.0;
+    scene.probes = vec![0.15, 0.75];
+    let a_x = move |t: f64| a * if t < ramp { 0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()) } else { 1.0 };
+    let (_, out) = run(Model::new(&scene).unwrap(), 20.0, 0.01, a_x);
+    // Averaged over the last 6 s (three sloshing periods) against what the ramp leaves oscillating.
+    let held = &out[1400..];
+    let mean = |f: &dyn Fn(&slosh::Outputs) -> f64| held.iter().map(f).sum::<f64>() / held.len() as f64;
+    let plane = |x: f64| a / 9.81 * (1.5 - x);
+    for (name, got, want, tolerance) in [
+        ("wall", mean(&|o| o.eta_left), plane(0.0), 0.05),
+        ("x = 0.15 m", mean(&|o| o.eta_probes[0]), plane(0.15), 0.05),
+        ("x = 0.75 m", mean(&|o| o.eta_probes[1]), plane(0.75), 0.1),
+    ] {
+        assert!((got / want - 1.0).abs() < tolerance, "{name}: η = {got} m against the plane's {want} m");
+    }
+}
+
 /// The `delta` scheme's free sloshing: period within 1 % of linear theory and numerical damping
 /// ratio below 1 % at nx = 30 (measured over 8 s: −0.7 % and ζ ≈ 0.001).
 #[test]
