@@ -52,7 +52,7 @@ impl CellList {
 
     #[inline]
     fn cell_coords(&self, x: f64, y: f64) -> (usize, usize) {
-        // Clamped to ≥ 2 first, so that the cast's truncation is the floor.
+        // Clamped to ≥ S first, so that the cast's truncation is the floor.
         let cx = ((x - self.x0) * self.inv_cell).clamp(S as f64, (self.ncx - S - 1) as f64) as usize;
         let cy = ((y - self.y0) * self.inv_cell).clamp(S as f64, (self.ncy - S - 1) as f64) as usize;
         (cx, cy)

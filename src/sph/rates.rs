@@ -28,6 +28,7 @@ use super::kernel::{Kernel, SmoothingKernel};
 use super::neighbourhood::{Neighbourhood, Packed};
 use super::particles::Particles;
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The optional terms of the `delta` scheme.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -90,13 +91,10 @@ pub fn rates(nb: &Neighbourhood, fluid: &Particles, c: &RateInputs, terms: Terms
         (Kernel::Spiky(k), Terms::Momentum) => pair_loop::<_, true>(k, nb, c),
         (Kernel::Wendland(k), Terms::Momentum) => pair_loop::<_, true>(k, nb, c),
     };
-    let mut out = vec![0.0; 3 * fluid.len()];
     let n = fluid.len();
-    for (k, r) in rates.iter().enumerate() {
-        if nb.fluid[k] {
-            let i = nb.mirror[k].source as usize;
-            (out[i], out[n + i], out[2 * n + i]) = (r[0], r[1] + c.body.0, r[2] + c.body.1);
-        }
+    let mut out = vec![0.0; 3 * n];
+    for (i, r) in in_fluid_order(nb, &rates) {
+        (out[i], out[n + i], out[2 * n + i]) = (r[0], r[1] + c.body.0, r[2] + c.body.1);
     }
     (out, pairs, list)
 }
@@ -104,10 +102,9 @@ pub fn rates(nb: &Neighbourhood, fluid: &Particles, c: &RateInputs, terms: Terms
 /// The density rates [ρ̇…] over the pairs of `list` (kept at the same positions), with the
 /// neighbourhood's current velocities: the same figures as the density rates of [`Terms::All`].
 pub fn continuity_over(list: &PairList, nb: &Neighbourhood, fluid: &Particles, c: &RateInputs) -> Vec<f64> {
-    let bounds = nb.cells.block_bounds();
-    let (rates, _) = by_blocks(nb, |block, sums| {
+    let (rates, _) = by_blocks(nb, |block, points, sums| {
         let kept = &list.blocks[block];
-        let first = bounds[block];
+        let first = points.start;
         let mut start = 0;
         for (a, &end) in (first..).zip(&kept.ends) {
             let qa = &nb.packed[a];
@@ -127,12 +124,15 @@ pub fn continuity_over(list: &PairList, nb: &Neighbourhood, fluid: &Particles, c
         }
     });
     let mut drho = vec![0.0; fluid.len()];
-    for (k, r) in rates.iter().enumerate() {
-        if nb.fluid[k] {
-            drho[nb.mirror[k].source as usize] = r[0];
-        }
+    for (i, r) in in_fluid_order(nb, &rates) {
+        drho[i] = r[0];
     }
     drho
+}
+
+/// The fluid particles' rates of `rates` (in cell order), each with its particle's index.
+fn in_fluid_order<'a>(nb: &'a Neighbourhood, rates: &'a [Rate]) -> impl Iterator<Item = (usize, &'a Rate)> {
+    rates.iter().zip(&nb.fluid).zip(&nb.mirror).filter(|&((_, &f), _)| f).map(|((r, _), m)| (m.source as usize, r))
 }
 
 /// Pair (a, b)'s terms of dρₐ/dt and dρ_b/dt: f = ∇W/r.
@@ -152,12 +152,15 @@ fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
     (ca, cb)
 }
 
-/// Runs `sweep(block, sums)` for every block of the neighbourhood's cell list (see
-/// [`CellList::block_bounds`](super::neighbours::CellList::block_bounds)), one parallel task each,
-/// where `sums` holds the block's points and then the next block's (its spill), from the block's
-/// first point on; then adds each block's spill to the next block. Returns the rates of all points
-/// in cell order, and what each sweep returned.
-fn by_blocks<T: Send>(nb: &Neighbourhood, sweep: impl Fn(usize, &mut [Rate]) -> T + Sync) -> (Vec<Rate>, Vec<T>) {
+/// Runs `sweep(block, points, sums)` for every block of the neighbourhood's cell list (see
+/// [`CellList::block_bounds`](super::neighbours::CellList::block_bounds)), one parallel task each:
+/// `points` are the block's sorted positions, and `sums` holds the block's points and then the next
+/// block's (its spill), from `points.start` on; then adds each block's spill to the next block.
+/// Returns the rates of all points in cell order, and what each sweep returned.
+fn by_blocks<T: Send>(
+    nb: &Neighbourhood,
+    sweep: impl Fn(usize, Range<usize>, &mut [Rate]) -> T + Sync,
+) -> (Vec<Rate>, Vec<T>) {
     let bounds = nb.cells.block_bounds();
     let blocks = bounds.len() - 1;
     // One task per block: halving the range as rayon does by default left one thread the fluid
@@ -168,7 +171,7 @@ fn by_blocks<T: Send>(nb: &Neighbourhood, sweep: impl Fn(usize, &mut [Rate]) -> 
         .map(|block| {
             // One buffer for both, so that a sum needs no test of which it falls in.
             let mut own = vec![[0.0; 3]; bounds[(block + 2).min(blocks)] - bounds[block]];
-            let t = sweep(block, &mut own);
+            let t = sweep(block, bounds[block]..bounds[block + 1], &mut own);
             let spill = own.split_off(bounds[block + 1] - bounds[block]);
             (own, spill, t)
         })
@@ -200,18 +203,17 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     let two_mu = 2.0 * c.viscosity;
     let d = c.dissipation;
     let artificial = d.artificial_viscosity > 0.0;
-    let bounds = nb.cells.block_bounds();
-    let (rates, swept) = by_blocks(nb, |block, sums| {
-        let first = bounds[block];
+    let (rates, swept) = by_blocks(nb, |_, points, sums| {
+        let first = points.start;
         let mut kept = PairBlock::default();
         if MOMENTUM_ONLY {
             // Room for the pairs of a packed lattice (≈ 15 per point at h = 1.5 Δx): no regrowth.
-            let points = bounds[block + 1] - bounds[block];
+            let n = points.len();
             (kept.ends, kept.b, kept.f) =
-                (Vec::with_capacity(points), Vec::with_capacity(20 * points), Vec::with_capacity(20 * points));
+                (Vec::with_capacity(n), Vec::with_capacity(20 * n), Vec::with_capacity(20 * n));
         }
         let mut pairs = 0u64;
-        for a in bounds[block]..bounds[block + 1] {
+        for a in points {
             let qa = &nb.packed[a];
             let fa = nb.fluid[a];
             let (mut ra, visc_a) = ([0.0; 3], two_mu * qa.inv_rho);
