@@ -153,14 +153,21 @@ fn delta(nx: usize, fill: f64) -> Scene {
     s
 }
 
-/// The `delta` scheme at rest: bottom pressure within 2 % of ρ0 g H (measured +1.3 %), no escape,
-/// small spurious speeds.
+/// The `delta` scheme at rest for 20 s: the bottom carries the liquid's weight within 1.5 %
+/// (measured +0.4 %), the surface stays at its level within 3 mm (measured +1.7 mm, 2 % of Δx),
+/// no escape, small spurious speeds. The level is what the density diffusion's hydrostatic
+/// reference decides: linearised, ρ0 b·x/c0² as in Fourtakas et al., the liquid sank 14.9 mm.
 #[test]
 fn delta_hydrostatic_rest() {
-    let (h, l) = (2.0, 3.0);
-    let (model, out) = run(Model::new(&delta(30, h)).unwrap(), 2.0, 0.01, |_| 0.0);
-    let bottom = out[out.len() / 2..].iter().map(|o| -o.force_bottom).sum::<f64>() / (out.len() / 2) as f64;
-    assert!((bottom / (1000.0 * 9.81 * h * l) - 1.0).abs() < 0.02, "bottom / ρ0gHL = {}", bottom / (9810.0 * h * l));
+    let h = 2.0;
+    let start = Model::new(&delta(30, h)).unwrap();
+    let weight = particles(&start).m.iter().sum::<f64>() * 9.81;
+    let (model, out) = run(start, 20.0, 0.01, |_| 0.0);
+    let last = &out[out.len() - 500..];
+    let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64;
+    assert!((bottom / weight - 1.0).abs() < 0.015, "bottom force / weight = {}", bottom / weight);
+    let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
+    assert!(level.abs() < 3e-3, "the surface moved by {level} m");
     let p = particles(&model);
     let vmax = (0..p.u.len()).map(|i| p.u[i].hypot(p.v[i])).fold(0.0, f64::max);
     assert!(vmax < 0.02 * (9.81 * h).sqrt(), "spurious speed {vmax} m/s");
@@ -168,17 +175,15 @@ fn delta_hydrostatic_rest() {
 }
 
 /// Hydrostatics in the tank frame: a constant horizontal base acceleration a, ramped in slowly,
-/// tilts the surface to the plane of slope a/g, η(x) = (a/g)(L/2 − x). The ghosts must carry the
-/// horizontal body force for the liquid next to the wall to see it (without it: −6.8 % at 0.15 m).
-/// Measured at nx = 20: −1.9 % at the wall, +1.9 % at 0.15 m, +4.4 % at 0.75 m. At the default
-/// stiffness k = 200: the tilt depends on it far more than compression explains (k = 100: −6.3 %,
-/// k = 40: −29 % at the wall; cause open, README).
+/// tilts the surface to the plane of slope a/g, η(x) = (a/g)(L/2 − x), seen in the antisymmetric
+/// part (η(x) − η(L − x))/2. The ghosts must carry the horizontal body force for the liquid next
+/// to the wall to see it (without it: −6.6 % at the wall, −5.9 % at 0.15 m). Measured at nx = 20:
+/// −2.4 % at the wall, −0.7 % at 0.15 m, −1.5 % at 0.75 m.
 #[test]
 fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
     let (a, ramp) = (0.3, 10.0);
     let mut scene = delta(20, 2.0);
-    scene.sph.stiffness = 200.0;
-    scene.probes = vec![0.15, 0.75];
+    scene.probes = vec![0.15, 0.75, 2.25, 2.85];
     let a_x = move |t: f64| a * if t < ramp { 0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()) } else { 1.0 };
     let (_, out) = run(Model::new(&scene).unwrap(), 20.0, 0.01, a_x);
     // Averaged over the last 6 s (three sloshing periods) against what the ramp leaves oscillating.
@@ -186,9 +191,9 @@ fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
     let mean = |f: &dyn Fn(&slosh::Outputs) -> f64| held.iter().map(f).sum::<f64>() / held.len() as f64;
     let plane = |x: f64| a / 9.81 * (1.5 - x);
     for (name, got, want, tolerance) in [
-        ("wall", mean(&|o| o.eta_left), plane(0.0), 0.05),
-        ("x = 0.15 m", mean(&|o| o.eta_probes[0]), plane(0.15), 0.05),
-        ("x = 0.75 m", mean(&|o| o.eta_probes[1]), plane(0.75), 0.1),
+        ("wall", mean(&|o| 0.5 * (o.eta_left - o.eta_right)), plane(0.0), 0.04),
+        ("x = 0.15 m", mean(&|o| 0.5 * (o.eta_probes[0] - o.eta_probes[3])), plane(0.15), 0.03),
+        ("x = 0.75 m", mean(&|o| 0.5 * (o.eta_probes[1] - o.eta_probes[2])), plane(0.75), 0.04),
     ] {
         assert!((got / want - 1.0).abs() < tolerance, "{name}: η = {got} m against the plane's {want} m");
     }

@@ -36,6 +36,37 @@ impl Tait {
     }
 }
 
+/// The hydrostatic state of the instantaneous body force b = (−a_x, −g) [m/s²]: gauge pressure
+/// p_H(x) = ρ0 b·(x − x_s) [Pa], zero on the plane through the still-surface point x_s
+/// normal to b, and its density ρ_H = ρ(p_H) through the equation of state. The liquid at rest
+/// under a steady b has this density to first order in the compression (the lattice starts with
+/// it exactly, b = (0, −g)); the `delta` scheme diffuses only the density's departure from it.
+#[derive(Clone, Copy, Debug)]
+pub struct Hydrostatic {
+    pub eos: Tait,
+    pub body: (f64, f64),
+    /// x_s [m]: the middle of the still surface.
+    pub still: (f64, f64),
+}
+
+impl Hydrostatic {
+    /// p_H at (x, y) [Pa].
+    #[inline]
+    pub fn pressure(&self, x: f64, y: f64) -> f64 {
+        let (b, s) = (self.body, self.still);
+        self.eos.rho0 * (b.0 * (x - s.0) + b.1 * (y - s.1))
+    }
+
+    /// ρ − ρ_H [kg/m³] of a point at (x, y) with density ρ and pressure p: (p − p_H) dρ/dp, the
+    /// slope taken at the point's own state, dρ/dp = ρ/(γ (p + B)) for Tait — exact to first order
+    /// in p − p_H (relative error ≈ 0.4 (p − p_H)/B, 10⁻⁴ for sloshing), and one division where
+    /// ρ(p_H) costs a power (measured: the neighbourhood build 13 % slower with it).
+    #[inline]
+    pub fn dynamic_density(&self, x: f64, y: f64, rho: f64, p: f64) -> f64 {
+        (p - self.pressure(x, y)) * rho / (GAMMA as f64 * (p + self.eos.b))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,6 +78,26 @@ mod tests {
         assert_eq!(eos.pressure(1000.0), 0.0);
         for p in [-1e4, 0.0, 19620.0, 1e6] {
             assert!((eos.pressure(eos.density(p)) - p).abs() < 1e-6 * p.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn dynamic_density_is_the_departure_from_the_hydrostatic_density() {
+        // k = 40, tilted by a lateral acceleration: the Tait curve's slope at depth is 11 % off 1/c0².
+        let eos = Tait::new(1000.0, 9.81, 2.0, 40.0);
+        let state = Hydrostatic { eos, body: (-2.0, -9.81), still: (1.5, 2.0) };
+        for (x, y) in [(0.1, 0.05), (1.5, 1.0), (2.9, 1.9)] {
+            let hydrostatic = state.pressure(x, y);
+            assert_eq!(state.dynamic_density(x, y, eos.density(hydrostatic), hydrostatic), 0.0);
+            for excess in [-500.0, 50.0, 2000.0] {
+                let p = hydrostatic + excess;
+                let exact = eos.density(p) - eos.density(hydrostatic);
+                let got = state.dynamic_density(x, y, eos.density(p), p);
+                assert!(
+                    (got / exact - 1.0).abs() < 0.5 * excess.abs() / eos.b,
+                    "at ({x}, {y}), {excess} Pa: {got} against {exact}"
+                );
+            }
         }
     }
 }

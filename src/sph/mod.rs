@@ -26,7 +26,7 @@ use crate::error::{FailureCause, SolverError};
 use crate::loads::{Wall, wall_loads};
 use crate::model::{Acceleration, Outputs, TankModel};
 use crate::scene::{GhostPressure, Integrator, Method, Scene, TimeStepPolicy};
-use eos::Tait;
+use eos::{Hydrostatic, Tait};
 use integrator::History;
 use kernel::{Kernel, SmoothingKernel, Spiky, Wendland};
 use neighbourhood::Neighbourhood;
@@ -108,7 +108,6 @@ impl SphModel {
                 let d = Dissipation {
                     diffusion: scene.delta.diffusion * hc,
                     artificial_viscosity: scene.delta.artificial_viscosity * hc,
-                    rho0_over_c2: eos.rho0 / eos.sound_speed().powi(2),
                 };
                 (Scheme::Delta(scene.delta.integrator), Kernel::Wendland(k), d)
             }
@@ -160,16 +159,20 @@ impl SphModel {
     fn neighbourhood(&self, p: &Particles, pressure: &[f64], a_x: f64) -> Neighbourhood {
         let (l, ht) = (self.scene.tank.length, self.scene.tank.height);
         let r = self.kernel.radius();
-        let body = (-a_x, -self.scene.gravity);
-        let hydrostatic = match self.scheme {
-            Scheme::Seed { hydrostatic_ghosts: false, .. } => None,
-            _ => Some((body, &self.eos)),
-        };
+        let state = self.hydrostatic(a_x);
+        let carried = !matches!(self.scheme, Scheme::Seed { hydrostatic_ghosts: false, .. });
         let mut ghosts = Ghosts::default();
-        ghosts.build(p, pressure, l, ht, r, hydrostatic);
+        ghosts.build(p, pressure, l, ht, r, carried.then_some(&state));
         let mut nb = Neighbourhood::default();
-        nb.build(CellList::new(-r, l + r, -r, ht + r, r), p, pressure, &ghosts);
+        let diffused = self.dissipation.diffusion > 0.0;
+        nb.build(CellList::new(-r, l + r, -r, ht + r, r), p, pressure, &ghosts, diffused.then_some(&state));
         nb
+    }
+
+    /// The hydrostatic state under the base acceleration `a_x`, about the middle of the still surface.
+    fn hydrostatic(&self, a_x: f64) -> Hydrostatic {
+        let s = &self.scene;
+        Hydrostatic { eos: self.eos, body: (-a_x, -s.gravity), still: (0.5 * s.tank.length, s.fill_height) }
     }
 
     /// The `terms` of the rates of the state `p` at base acceleration `a_x`, the interacting pairs,
@@ -518,15 +521,13 @@ mod tests {
                     }
                     let f = k.grad_factor(r2.sqrt());
                     let ux = du * dx + dv * dy;
-                    let dynamic = (o.rho - q.rho) + d.rho0_over_c2 * (c.body.0 * dx + c.body.1 * dy);
-                    let ddrho = o.m * f * ux - 2.0 * d.diffusion * o.m / o.rho * dynamic * f;
-                    let pi = if ux < 0.0 {
-                        -d.artificial_viscosity * ux / (0.5 * (q.rho + o.rho) * (r2 + eta2))
-                    } else {
-                        0.0
-                    };
+                    let (rq, ro) = (q.rho(), o.rho());
+                    let dynamic = o.rho_dynamic - q.rho_dynamic;
+                    let ddrho = o.m * f * ux - 2.0 * d.diffusion * o.m / ro * dynamic * f;
+                    let pi =
+                        if ux < 0.0 { -d.artificial_viscosity * ux / (0.5 * (rq + ro) * (r2 + eta2)) } else { 0.0 };
                     let pres = -o.m * (q.p_over_rho2 + o.p_over_rho2 + pi) * f;
-                    let visc = o.m * 2.0 * c.viscosity / (q.rho * o.rho) * f * r2 / (r2 + eta2);
+                    let visc = o.m * 2.0 * c.viscosity / (rq * ro) * f * r2 / (r2 + eta2);
                     let (dax, day) = (pres * dx + visc * du, pres * dy + visc * dv);
                     (drho, ax, ay) = (drho + ddrho, ax + dax, ay + day);
                     scale = [scale[0] + ddrho.abs(), scale[1] + dax.abs(), scale[2] + day.abs()];

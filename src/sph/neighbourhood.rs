@@ -1,6 +1,7 @@
 //! The interacting set of one step: fluid particles and their ghosts, sorted by cell so that each
 //! particle's neighbours are read from contiguous memory.
 
+use super::eos::Hydrostatic;
 use super::neighbours::CellList;
 use super::particles::Particles;
 use super::walls::{Ghosts, Mirror};
@@ -15,13 +16,21 @@ pub struct Packed {
     pub v: f64,
     /// p/ρ² [m²/s²·m³/kg … Pa·m⁶/kg²].
     pub p_over_rho2: f64,
-    /// Mass m [kg/m], density ρ [kg/m³] and its inverse.
+    /// Mass m [kg/m], and the inverse of the density ρ [kg/m³].
     pub m: f64,
-    pub rho: f64,
     pub inv_rho: f64,
+    /// ρ − ρ_H [kg/m³], the density less the hydrostatic density at the point ([`Hydrostatic`]):
+    /// what the `delta` scheme's density diffusion acts on (0 where nothing is diffused).
+    pub rho_dynamic: f64,
 }
 
 impl Packed {
+    /// Density ρ [kg/m³].
+    #[inline]
+    pub fn rho(&self) -> f64 {
+        1.0 / self.inv_rho
+    }
+
     /// Volume m/ρ [m²].
     #[inline]
     pub fn volume(&self) -> f64 {
@@ -42,8 +51,16 @@ pub struct Neighbourhood {
 }
 
 impl Neighbourhood {
-    /// Sorts fluid particles (with pressures `p`) and ghosts into the cells of `cells`.
-    pub fn build(&mut self, mut cells: CellList, fluid: &Particles, p: &[f64], ghosts: &Ghosts) {
+    /// Sorts fluid particles (with pressures `p`) and ghosts into the cells of `cells`; with
+    /// `diffused` = Some(state), each point's dynamic density is taken against that state.
+    pub fn build(
+        &mut self,
+        mut cells: CellList,
+        fluid: &Particles,
+        p: &[f64],
+        ghosts: &Ghosts,
+        diffused: Option<&Hydrostatic>,
+    ) {
         let n = fluid.len();
         let all_x: Vec<f64> = fluid.x.iter().chain(&ghosts.points.x).copied().collect();
         let all_y: Vec<f64> = fluid.y.iter().chain(&ghosts.points.y).copied().collect();
@@ -57,15 +74,16 @@ impl Neighbourhood {
         self.packed = (0..order.len())
             .map(|k| {
                 let (s, i, p) = source(k);
+                let (x, y, rho) = (s.x[i], s.y[i], s.rho[i]);
                 Packed {
-                    x: s.x[i],
-                    y: s.y[i],
+                    x,
+                    y,
                     u: s.u[i],
                     v: s.v[i],
-                    p_over_rho2: p / (s.rho[i] * s.rho[i]),
+                    p_over_rho2: p / (rho * rho),
                     m: s.m[i],
-                    rho: s.rho[i],
-                    inv_rho: 1.0 / s.rho[i],
+                    inv_rho: 1.0 / rho,
+                    rho_dynamic: diffused.map_or(0.0, |h| h.dynamic_density(x, y, rho, p)),
                 }
             })
             .collect();

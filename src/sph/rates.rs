@@ -5,7 +5,12 @@
 //! ∇ᵢWᵢⱼ = (dW/dr / r) xᵢⱼ and Vⱼ = mⱼ/ρⱼ:
 //! - dρᵢ/dt = Σ mⱼ uᵢⱼ·∇ᵢWᵢⱼ + δ h c0 Σ ψᵢⱼ·∇ᵢWᵢⱼ Vⱼ, with the density diffusion of Molteni &
 //!   Colagrossi (2009) taken on the dynamic density (Fourtakas et al. 2019):
-//!   ψᵢⱼ = 2 [(ρⱼ − ρᵢ) − ρ0 b·(xⱼ − xᵢ)/c0²] (xⱼ − xᵢ)/rᵢⱼ², so that hydrostatics is not diffused;
+//!   ψᵢⱼ = 2 [(ρⱼ − ρ_H,ⱼ) − (ρᵢ − ρ_H,ᵢ)] (xⱼ − xᵢ)/rᵢⱼ², ρ_H the density of the hydrostatic
+//!   pressure of the body force b at the point ([`Hydrostatic`](super::eos::Hydrostatic)), so that
+//!   hydrostatics is not diffused. Through the equation of state, not its linearisation
+//!   ρ0 b·(xⱼ − xᵢ)/c0² (Fourtakas'): the Tait curve's slope at depth differs from 1/c0² by 2.5 %
+//!   at k = 200 and 11 % at k = 40, and diffusing that remainder was measured to sink the liquid
+//!   at rest (k = 40, nx = 20: mean level −12.5 mm in 20 s, +3 mm through the equation of state);
 //! - duᵢ/dt = −Σ mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ²) ∇ᵢWᵢⱼ + Σ mⱼ (μᵢ+μⱼ)/(ρᵢρⱼ) (xᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + 0.01h²) uᵢⱼ
 //!   − Σ mⱼ Πᵢⱼ ∇ᵢWᵢⱼ + b, with Πᵢⱼ = −α h c0 (uᵢⱼ·xᵢⱼ)/(ρ̄ᵢⱼ (rᵢⱼ² + 0.01h²)) for approaching pairs
 //!   (Monaghan 1992; α = 0 in the seed scheme).
@@ -37,8 +42,6 @@ pub struct Dissipation {
     pub diffusion: f64,
     /// α h c0 [m²/s] of the artificial viscosity (0: none).
     pub artificial_viscosity: f64,
-    /// ρ0 / c0² [kg·s²/m⁵], to take the hydrostatic part out of the diffused density.
-    pub rho0_over_c2: f64,
 }
 
 /// Which rates an evaluation computes.
@@ -143,8 +146,8 @@ fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
     let (mut ca, mut cb) = (qb.m * div, qa.m * div);
     let d = &c.dissipation;
     if d.diffusion > 0.0 {
-        // ψₐ_b·∇ₐW = −2 D f with D = (ρ_b − ρₐ) + ρ0 b·xₐ_b/c0², and ψ_bₐ·∇_bW = +2 D f.
-        let dynamic = (qb.rho - qa.rho) + d.rho0_over_c2 * (c.body.0 * dx + c.body.1 * dy);
+        // ψₐ_b·∇ₐW = −2 D f with D = (ρ_b − ρ_H,b) − (ρₐ − ρ_H,ₐ), and ψ_bₐ·∇_bW = +2 D f.
+        let dynamic = qb.rho_dynamic - qa.rho_dynamic;
         let diffused = 2.0 * d.diffusion * dynamic * f;
         ca -= qb.volume() * diffused;
         cb += qa.volume() * diffused;
@@ -237,7 +240,7 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
                     let ux = du * dx + dv * dy;
                     if artificial {
                         // Approaching pairs only, without a branch on the pair (it would be unpredictable).
-                        pres += d.artificial_viscosity * ux.min(0.0) * f / (0.5 * (qa.rho + qb.rho) * (r2 + eta2));
+                        pres += d.artificial_viscosity * ux.min(0.0) * f / (0.5 * (qa.rho() + qb.rho()) * (r2 + eta2));
                     }
                     let visc = visc_a * qb.inv_rho * f * r2 / (r2 + eta2);
                     let (gx, gy) = (pres * dx + visc * du, pres * dy + visc * dv);

@@ -33,7 +33,7 @@ impl PressureProbe {
             paper += nb.p[k] * wv;
             if nb.fluid[k] {
                 weight += wv;
-                corrected += (nb.p[k] + q.rho * (self.body.0 * dx + self.body.1 * dy)) * wv;
+                corrected += (nb.p[k] + q.rho() * (self.body.0 * dx + self.body.1 * dy)) * wv;
             }
         });
         let wet = weight >= WET_WEIGHT;

@@ -7,7 +7,7 @@
 //! corner a particle within reach of two walls has a third ghost mirrored through the corner, with
 //! both components reversed, so that the kernel support is complete there too.
 
-use super::eos::Tait;
+use super::eos::Hydrostatic;
 use super::particles::Particles;
 
 /// The ghosts of one step: mirrored particles and their pressures [Pa].
@@ -37,9 +37,9 @@ impl Ghosts {
     }
 
     /// Mirrors every particle within `reach` [m] of a wall of the `length` × `height` tank. With
-    /// `hydrostatic` = Some((b, eos)), b the body force per unit mass [m/s²], a ghost's pressure is
-    /// the particle's carried hydrostatically to the ghost, p + ρ b·(x_ghost − x), and its density
-    /// the one of that pressure; with None both are the particle's.
+    /// `hydrostatic` = Some(state), a ghost's pressure is the particle's carried to the ghost along
+    /// the state's body force b, p + ρ b·(x_ghost − x), and its density the one of that pressure;
+    /// with None both are the particle's.
     pub fn build(
         &mut self,
         fluid: &Particles,
@@ -47,7 +47,7 @@ impl Ghosts {
         length: f64,
         height: f64,
         reach: f64,
-        hydrostatic: Option<((f64, f64), &Tait)>,
+        hydrostatic: Option<&Hydrostatic>,
     ) {
         *self = Ghosts::default();
         for (i, &p) in pressure.iter().enumerate() {
@@ -69,9 +69,9 @@ impl Ghosts {
             };
             // (pressure, density) of the ghost at (gx, gy).
             let state_at = |gx: f64, gy: f64| match hydrostatic {
-                Some(((bx, by), eos)) => {
-                    let pg = p + rho * (bx * (gx - x) + by * (gy - y));
-                    (pg, eos.density(pg))
+                Some(h) => {
+                    let pg = p + rho * (h.body.0 * (gx - x) + h.body.1 * (gy - y));
+                    (pg, h.eos.density(pg))
                 }
                 None => (p, rho),
             };
@@ -146,8 +146,9 @@ mod tests {
         g.build(&one(1.5, 1.0, 0.0, 0.0), &[0.0], 3.0, 3.0, 0.2, None);
         assert!(g.points.is_empty());
         // Hydrostatic ghost pressure below the bottom: p + 2ρg·y.
-        let eos = Tait::new(1000.0, 10.0, 2.0, 200.0);
-        g.build(&one(1.5, 0.1, 0.0, 0.0), &[100.0], 3.0, 3.0, 0.2, Some(((0.0, -10.0), &eos)));
+        let eos = super::super::eos::Tait::new(1000.0, 10.0, 2.0, 200.0);
+        let state = Hydrostatic { eos, body: (0.0, -10.0), still: (1.5, 2.0) };
+        g.build(&one(1.5, 0.1, 0.0, 0.0), &[100.0], 3.0, 3.0, 0.2, Some(&state));
         assert!((g.p[0] - (100.0 + 1000.0 * 10.0 * 0.2)).abs() < 1e-9);
         assert!((eos.pressure(g.points.rho[0]) - g.p[0]).abs() < 1e-6);
     }
