@@ -2,26 +2,34 @@
 //! predicted error is below the tolerance; otherwise the `delta` SPH scheme, at the coarsest
 //! resolution whose measured error is below it.
 //!
+//! The error is the one `slosh bench accuracy`'s record case measures — the normalised RMS error of
+//! the left-wall elevation and the net horizontal force over the whole KOBE/SHI000 record (H = 2 m),
+//! the larger of the two — so that both sides of the choice are on one scale.
+//!
 //! The rule:
 //! 1. The wave amplitude A at the walls comes from the linear model itself (the CLI runs it over the
 //!    record: microseconds per step) or, in the FMU, from the parameter `auto.expected_amplitude`.
 //! 2. If A reaches the roof (A ≥ tank height − H), linear theory does not apply (roof impacts): SPH.
-//! 3. Linear theory's relative error is predicted by the Stokes second-order correction of a wave
-//!    of the first mode's wavenumber k = π/L: ε = (kA/4) coth(kH) (1 + 3/(2 sinh²kH))
-//!    (Dean & Dalrymple, *Water Wave Mechanics*, §11.5). If ε ≤ tolerance: `linear`.
-//! 4. Else `delta` with adaptive Δt (at [`Method::working_cfl`]) at the smallest nx of [`DELTA_ERRORS`] whose measured error is
-//!    ≤ tolerance (the finest if none is), and at least nx = 60 when the roof is hit.
+//! 3. Linear theory's relative error is predicted from the Stokes second-order correction of a wave
+//!    of the first mode's wavenumber k = π/L, ε = (kA/4) coth(kH) (1 + 3/(2 sinh²kH))
+//!    (Dean & Dalrymple, *Water Wave Mechanics*, §11.5), which sets how the error scales with the
+//!    steepness, times [`LINEAR_RECORD_FACTOR`], which puts it on the record's scale. If the
+//!    prediction is ≤ tolerance: `linear`.
+//! 4. Else `delta` with adaptive Δt (at [`Method::working_cfl`]) at the smallest nx of [`DELTA_ERRORS`]
+//!    whose error is ≤ tolerance (the finest if none is), and at least nx = 60 when the roof is hit.
 
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
-/// Measured error of the `delta` scheme by resolution: the steady wall-elevation amplitude under
-/// harmonic excitation near the first mode (0.9 ω1) against linear theory, as the harmonic case
-/// measured it until session 3 (from rest, 8 s: 8.8 % at nx = 30, 4.7 % at nx = 60, first-order;
-/// nx = 120 extrapolated). That fit was found ill-conditioned near resonance; the ramped case now
-/// measures 7.2 % and 10.8 % at the wall (−9.4 % at x = 0.75 m, nx = 60), an error that does not fall
-/// with resolution there. Over the whole KOBE record nx = 30 and 60 are 26 % and 12 % (RMS of η_left)
-/// from nx = 120. The table is kept until an error model that converges replaces it (README).
-pub const DELTA_ERRORS: [(usize, f64); 3] = [(30, 0.088), (60, 0.047), (120, 0.024)];
+/// Linear theory's record error over its Stokes ε: on the KOBE record at H = 2 m, A = 0.479 m gives
+/// ε = 0.141, and linear theory's measured error there is 0.475 (η_left; F_x 0.443). One record, one
+/// fill: the factor holds for records of that length and kind, and the rule says so in the README.
+pub const LINEAR_RECORD_FACTOR: f64 = 3.4;
+
+/// Error of the `delta` scheme (CFL 1) by resolution, e_n = C/n with C = 8.06: the record case
+/// measures nx = 30 and 60 against nx = 120 at 27.5 % and 15.4 % (η_left; F_x 19.7 % and 10.5 %),
+/// which is first-order convergence once the reference's own error C/120 is added in quadrature
+/// (√((C/n)² + (C/120)²) gives 27.7 % and 15.0 %); nx = 120's entry is that own error.
+pub const DELTA_ERRORS: [(usize, f64); 3] = [(30, 0.269), (60, 0.134), (120, 0.067)];
 
 /// Coarsest resolution used when the liquid hits the roof.
 const ROOF_NX: usize = 60;
@@ -39,6 +47,11 @@ pub struct Choice {
 
 /// Predicted relative error of linear theory for waves of amplitude `amplitude` [m] (rule 3).
 pub fn linear_error(scene: &Scene, amplitude: f64) -> f64 {
+    LINEAR_RECORD_FACTOR * stokes_correction(scene, amplitude)
+}
+
+/// The Stokes second-order correction ε of a first-mode wave of amplitude `amplitude` [m].
+fn stokes_correction(scene: &Scene, amplitude: f64) -> f64 {
     let k = std::f64::consts::PI / scene.tank.length;
     let kh = k * scene.fill_height;
     0.25 * k * amplitude.abs() / kh.tanh() * (1.0 + 1.5 / kh.sinh().powi(2))
@@ -136,7 +149,7 @@ mod tests {
         assert!((linear_error(&scene(2.0), 0.2) / e - 2.0).abs() < 1e-12);
         assert!(linear_error(&scene(0.5), 0.1) > 2.0 * e);
         // kH = 2.09: (k a / 4) coth(kH) (1 + 3/(2 sinh²kH)) ≈ 0.295 a.
-        assert!((e / 0.1 - 0.295).abs() < 0.005, "{e}");
+        assert!((stokes_correction(&scene(2.0), 0.1) / 0.1 - 0.295).abs() < 0.005, "{e}");
     }
 
     /// A weak record picks linear, a violent one SPH (the bundled records, scaled).
@@ -149,6 +162,11 @@ mod tests {
         let a = linear_peak(&s, &|t| weak.at(t), weak.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);
         assert_eq!(resolved.method, Method::Linear, "{choice:?}");
+        // The record itself: linear theory's predicted error (0.48) is its measured one, above 0.2;
+        // delta at nx = 60 (0.134) is the coarsest within it.
+        let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
+        let (resolved, choice) = resolve(&s, a, 0.2);
+        assert_eq!((resolved.method, resolved.sph.nx), (Method::Delta, 60), "{choice:?}");
         let violent = kobe.scaled(3.0);
         let a = linear_peak(&s, &|t| violent.at(t), violent.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);

@@ -174,26 +174,50 @@ fn delta_hydrostatic_rest() {
     assert!(out.iter().all(|o| o.escaped == 0.0));
 }
 
+/// The surface detector at the walls: a lattice whose surface is the plane of slope −a/g, the
+/// tank-frame hydrostatic surface under a base acceleration a, is read at both walls as that plane,
+/// within 0.5 % with the `delta` scheme's kernel and 1.5 % with the seed scheme's wider one
+/// (measured at nx = 30: −0.17 / +0.13 % and −0.87 %). Read through the mirror ghosts as they are,
+/// the plane is folded into a ridge at each wall and reads −4.8 % and −6.6 % (`src/sph/surface.rs`).
+#[test]
+fn a_tilted_lattice_reads_as_its_plane_at_the_walls() {
+    for (method, tolerance) in [(Method::Delta, 0.005), (Method::Seed, 0.015)] {
+        let (a, l) = (1.0, 3.0);
+        let plane = |x: f64| a / 9.81 * (0.5 * l - x);
+        let scene = Scene { method, ..delta(30, 2.0) };
+        let mut model = Model::Sph(Box::new(SphModel::with_initial_surface(&scene, plane)));
+        model.advance(1e-4, &|_| a).unwrap();
+        let o = model.outputs();
+        for (name, got, want) in [("left", o.eta_left, plane(0.0)), ("right", o.eta_right, plane(l))] {
+            assert!(
+                (got / want - 1.0).abs() < tolerance,
+                "{method:?}, {name} wall: η = {got} m against the plane's {want} m"
+            );
+        }
+    }
+}
+
 /// Hydrostatics in the tank frame: a constant horizontal base acceleration a, ramped in slowly,
 /// tilts the surface to the plane of slope a/g, η(x) = (a/g)(L/2 − x), seen in the antisymmetric
-/// part (η(x) − η(L − x))/2. The ghosts must carry the horizontal body force for the liquid next
-/// to the wall to see it (without it: −6.6 % at the wall, −5.9 % at 0.15 m). Measured at nx = 20:
-/// −2.4 % at the wall, −0.7 % at 0.15 m, −1.5 % at 0.75 m.
+/// part (η(x) − η(L − x))/2. Measured at nx = 40, a = 1 m/s² (η = 0.15 m at the wall, two Δx):
+/// +2.1 % at the wall, +0.20 % at 0.15 m, +0.02 % at 0.75 m. The ghosts must carry the horizontal
+/// body force for the bulk to see it (without it: +0.64 % at 0.15 m, +1.2 % at 0.75 m). At nx = 20
+/// the tilt is a fraction of a particle and the figures move by a few percent with a.
 #[test]
 fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
-    let (a, ramp) = (0.3, 10.0);
-    let mut scene = delta(20, 2.0);
+    let (a, ramp) = (1.0, 10.0);
+    let mut scene = delta(40, 2.0);
     scene.probes = vec![0.15, 0.75, 2.25, 2.85];
     let a_x = move |t: f64| a * if t < ramp { 0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()) } else { 1.0 };
-    let (_, out) = run(Model::new(&scene).unwrap(), 20.0, 0.01, a_x);
+    let (_, out) = run(Model::new(&scene).unwrap(), 16.0, 0.01, a_x);
     // Averaged over the last 6 s (three sloshing periods) against what the ramp leaves oscillating.
-    let held = &out[1400..];
+    let held = &out[1000..];
     let mean = |f: &dyn Fn(&slosh::Outputs) -> f64| held.iter().map(f).sum::<f64>() / held.len() as f64;
     let plane = |x: f64| a / 9.81 * (1.5 - x);
     for (name, got, want, tolerance) in [
-        ("wall", mean(&|o| 0.5 * (o.eta_left - o.eta_right)), plane(0.0), 0.04),
-        ("x = 0.15 m", mean(&|o| 0.5 * (o.eta_probes[0] - o.eta_probes[3])), plane(0.15), 0.03),
-        ("x = 0.75 m", mean(&|o| 0.5 * (o.eta_probes[1] - o.eta_probes[2])), plane(0.75), 0.04),
+        ("wall", mean(&|o| 0.5 * (o.eta_left - o.eta_right)), plane(0.0), 0.03),
+        ("x = 0.15 m", mean(&|o| 0.5 * (o.eta_probes[0] - o.eta_probes[3])), plane(0.15), 0.005),
+        ("x = 0.75 m", mean(&|o| 0.5 * (o.eta_probes[1] - o.eta_probes[2])), plane(0.75), 0.005),
     ] {
         assert!((got / want - 1.0).abs() < tolerance, "{name}: η = {got} m against the plane's {want} m");
     }

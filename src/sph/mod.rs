@@ -414,6 +414,8 @@ impl TankModel for SphModel {
             tank_height: s.tank.height,
             method: s.sph.surface,
             laplacian_threshold: s.sph.laplacian_threshold,
+            length: s.tank.length,
+            wall_slope: -body.0 / body.1,
         };
         let eta = |x: f64| surface.surface_height(&nb, x) - s.fill_height;
         let probe = PressureProbe { kernel: self.kernel, body, method: s.sph.wall_pressure };

@@ -2,6 +2,16 @@
 //! ρ̂(x, y) = Σ m W(|x − xⱼ|) over fluid particles and ghosts (the ghosts complete the support at
 //! the walls, so the walls themselves can be observed).
 //!
+//! At a side wall the mirror ghosts fold the surface: a surface of slope s reaching the wall
+//! continues, in the ghosts, with slope −s, and the kernel sum there averages the kink, biasing the
+//! elevation by −s⟨|x|⟩ over a kernel radius. The wall's own boundary condition fixes that slope —
+//! no normal acceleration at the wall, so the surface meets it normal to the body force, to first
+//! order s = −a_x/g in the tank frame — and the mirror is right for the rest (the sloshing modes,
+//! cos kₙx, are even about the walls). So within reach of a side wall the detector sees the ghosts
+//! sheared by Δy = 2s(x_ghost − x_wall), which continues that slope through the wall. A lattice
+//! tilted to s = 0.1 (nx = 30) reads −4.8 % at the wall without the shear, −0.17 % with it
+//! (`tests/sph.rs`); the harmonic case's wall error fell from 3.5 to 1.75 % (0.5 ω1, nx = 60).
+//!
 //! Two detectors:
 //! - `density` (default): the highest point where ρ̂ reaches ρ0/2, found from the roof downwards and
 //!   refined by bisection. ρ̂ falls monotonically from ρ0 to 0 across a surface over one kernel
@@ -25,30 +35,87 @@ pub struct SurfaceProbe {
     pub tank_height: f64,
     pub method: SurfaceDetection,
     pub laplacian_threshold: f64,
+    /// The side walls' x [m] (0 and the tank length L).
+    pub length: f64,
+    /// s = dη/dx at the side walls: −b_x/b_y for the body force b = (−a_x, −g) [m/s²].
+    pub wall_slope: f64,
+}
+
+/// A point of the density field: position [m] and mass [kg/m].
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    x: f64,
+    y: f64,
+    m: f64,
 }
 
 impl SurfaceProbe {
-    /// ρ̂ at (x, y) [kg/m³].
+    /// ρ̂ at (x, y) [kg/m³] over the neighbourhood (no ghost within reach of a side wall's shear).
     fn density(&self, nb: &Neighbourhood, x: f64, y: f64) -> f64 {
         let mut s = 0.0;
         nb.for_each_within(x, y, self.kernel.radius(), |k, _, _, r2| s += nb.packed[k].m * self.kernel.w(r2.sqrt()));
         s
     }
 
-    fn laplacian(&self, nb: &Neighbourhood, x: f64, y: f64) -> f64 {
+    /// ρ̂ at (x, y) [kg/m³] over `points`, every one of them tried.
+    fn density_over(&self, points: &[Point], x: f64, y: f64) -> f64 {
+        let r2max = self.kernel.radius().powi(2);
+        points
+            .iter()
+            .map(|q| {
+                let r2 = (x - q.x).powi(2) + (y - q.y).powi(2);
+                if r2 < r2max { q.m * self.kernel.w(r2.sqrt()) } else { 0.0 }
+            })
+            .sum()
+    }
+
+    /// The points within `reach` [m] of the line x, ghosts beyond a side wall sheared to continue
+    /// the wall slope; None if the line is farther than `reach` from both side walls (then no
+    /// side-wall ghost is within a kernel radius of it: nothing to shear).
+    fn sheared_column(&self, nb: &Neighbourhood, x: f64, reach: f64) -> Option<Vec<Point>> {
+        let wall = if x < reach {
+            0.0
+        } else if self.length - x < reach {
+            self.length
+        } else {
+            return None;
+        };
+        let beyond = |qx: f64| if wall == 0.0 { qx < 0.0 } else { qx > wall };
+        let points = nb
+            .packed
+            .iter()
+            .filter(|q| (q.x - x).abs() < reach)
+            .map(|q| {
+                let shear = if beyond(q.x) { 2.0 * self.wall_slope * (q.x - wall) } else { 0.0 };
+                Point { x: q.x, y: q.y + shear, m: q.m }
+            })
+            .collect();
+        Some(points)
+    }
+
+    fn laplacian(&self, rho: &impl Fn(f64, f64) -> f64, x: f64, y: f64) -> f64 {
         let d = self.dx;
-        let f = |x, y| self.density(nb, x, y);
-        (f(x + d, y) + f(x - d, y) + f(x, y + d) + f(x, y - d) - 4.0 * f(x, y)) / (d * d)
+        (rho(x + d, y) + rho(x - d, y) + rho(x, y + d) + rho(x, y - d) - 4.0 * rho(x, y)) / (d * d)
     }
 
     /// Height of the surface above the bottom [m] on the line x; 0 if the line is dry.
     pub fn surface_height(&self, nb: &Neighbourhood, x: f64) -> f64 {
+        // The Laplacian reaches Δx beside the line.
+        let reach = self.kernel.radius() + self.dx;
+        match self.sheared_column(nb, x, reach) {
+            Some(points) => self.height_in(&|x, y| self.density_over(&points, x, y), x),
+            None => self.height_in(&|x, y| self.density(nb, x, y), x),
+        }
+    }
+
+    /// Height of the surface [m] on the line x in the density field `rho`.
+    fn height_in(&self, rho: &impl Fn(f64, f64) -> f64, x: f64) -> f64 {
         let step = 0.5 * self.dx;
         let nodes = (self.tank_height / step).ceil() as usize;
         let y_at = |k: usize| (self.tank_height - k as f64 * step).max(0.0);
         match self.method {
             SurfaceDetection::Density => {
-                let level = |y| self.density(nb, x, y) - 0.5 * self.rho0;
+                let level = |y| rho(x, y) - 0.5 * self.rho0;
                 if level(self.tank_height) >= 0.0 {
                     return self.tank_height;
                 }
@@ -61,7 +128,7 @@ impl SurfaceProbe {
                 0.5 * (lo + hi)
             }
             SurfaceDetection::Laplacian => {
-                let lap = |k| self.laplacian(nb, x, y_at(k));
+                let lap = |k| self.laplacian(rho, x, y_at(k));
                 let Some(start) = (0..=nodes).find(|&k| lap(k).abs() > self.laplacian_threshold) else { return 0.0 };
                 let mut prev = lap(start);
                 for k in start + 1..=nodes {
