@@ -49,7 +49,7 @@ pub enum Method {
     Linear,
     /// The paper's weakly-compressible SPH scheme (Güray & Yazıcı 2015, section 2.1).
     Seed,
-    /// δ-SPH: Wendland C2 kernel, density diffusion (Fourtakas et al. 2019), mirror walls with
+    /// δ-SPH: Wendland C2 kernel, density diffusion of the departure from hydrostatic, mirror walls with
     /// hydrostatic ghost pressure and no gap, symplectic time integration.
     Delta,
     /// Chosen from the expected wave amplitude and a tolerance (see `slosh::auto`): `linear` when
