@@ -28,7 +28,9 @@ pub const LINEAR_RECORD_FACTOR: f64 = 3.4;
 /// Error of the `delta` scheme (CFL 1) by resolution, e_n = C/n with C = 8.06: the record case
 /// measures nx = 30 and 60 against nx = 120 at 27.5 % and 15.4 % (η_left; F_x 19.7 % and 10.5 %),
 /// which is first-order convergence once the reference's own error C/120 is added in quadrature
-/// (√((C/n)² + (C/120)²) gives 27.7 % and 15.0 %); nx = 120's entry is that own error.
+/// (√((C/n)² + (C/120)²) gives 27.7 % and 15.0 %); nx = 120's entry is that own error. A model of
+/// one parameter fitted to two figures, assuming the run's and the reference's errors uncorrelated
+/// (errors of one sign would give a ratio of 3, not the measured 1.79): nx = 120's is extrapolated.
 pub const DELTA_ERRORS: [(usize, f64); 3] = [(30, 0.269), (60, 0.134), (120, 0.067)];
 
 /// Coarsest resolution used when the liquid hits the roof.
@@ -167,6 +169,8 @@ mod tests {
         let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.2);
         assert_eq!((resolved.method, resolved.sph.nx), (Method::Delta, 60), "{choice:?}");
+        let choice = choice.unwrap();
+        assert!((0.45..0.50).contains(&choice.linear_error) && !choice.reason.contains("roof"), "{choice:?}");
         let violent = kobe.scaled(3.0);
         let a = linear_peak(&s, &|t| violent.at(t), violent.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);

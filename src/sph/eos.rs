@@ -59,7 +59,8 @@ impl Hydrostatic {
 
     /// ρ − ρ_H [kg/m³] of a point at (x, y) with density ρ and pressure p: (p − p_H) dρ/dp, the
     /// slope taken at the point's own state, dρ/dp = ρ/(γ (p + B)) for Tait — exact to first order
-    /// in p − p_H (relative error ≈ 0.4 (p − p_H)/B, 10⁻⁴ for sloshing), and one division where
+    /// in p − p_H (relative error ≈ 0.43 (p − p_H)/B: 10⁻⁴ for
+    /// the harmonic case's 2 cm waves, a few 10⁻³ for a strong record's half-metre ones), and one division where
     /// ρ(p_H) costs a power (measured: the neighbourhood build 13 % slower with it).
     #[inline]
     pub fn dynamic_density(&self, x: f64, y: f64, rho: f64, p: f64) -> f64 {
@@ -83,7 +84,7 @@ mod tests {
 
     #[test]
     fn dynamic_density_is_the_departure_from_the_hydrostatic_density() {
-        // k = 40, tilted by a lateral acceleration: the Tait curve's slope at depth is 11 % off 1/c0².
+        // k = 40, tilted by a lateral acceleration: the Tait curve's slope at the bottom is 13 % off 1/c0².
         let eos = Tait::new(1000.0, 9.81, 2.0, 40.0);
         let state = Hydrostatic { eos, body: (-2.0, -9.81), still: (1.5, 2.0) };
         for (x, y) in [(0.1, 0.05), (1.5, 1.0), (2.9, 1.9)] {

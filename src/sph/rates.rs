@@ -8,8 +8,8 @@
 //!   ψᵢⱼ = 2 [(ρⱼ − ρ_H,ⱼ) − (ρᵢ − ρ_H,ᵢ)] (xⱼ − xᵢ)/rᵢⱼ², ρ_H the density of the hydrostatic
 //!   pressure of the body force b at the point ([`Hydrostatic`](super::eos::Hydrostatic)), so that
 //!   hydrostatics is not diffused. Through the equation of state, not its linearisation
-//!   ρ0 b·(xⱼ − xᵢ)/c0² (Fourtakas'): the Tait curve's slope at depth differs from 1/c0² by 2.5 %
-//!   at k = 200 and 11 % at k = 40, and diffusing that remainder was measured to sink the liquid
+//!   ρ0 b·(xⱼ − xᵢ)/c0² (Fourtakas'): the Tait curve's slope at the bottom differs from 1/c0² by 2.9 %
+//!   at k = 200 and 13 % at k = 40, and diffusing that remainder was measured to sink the liquid
 //!   at rest (k = 40, nx = 20: mean level −12.5 mm in 20 s, +3 mm through the equation of state);
 //! - duᵢ/dt = −Σ mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ²) ∇ᵢWᵢⱼ + Σ mⱼ (μᵢ+μⱼ)/(ρᵢρⱼ) (xᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + 0.01h²) uᵢⱼ
 //!   − Σ mⱼ Πᵢⱼ ∇ᵢWᵢⱼ + b, with Πᵢⱼ = −α h c0 (uᵢⱼ·xᵢⱼ)/(ρ̄ᵢⱼ (rᵢⱼ² + 0.01h²)) for approaching pairs

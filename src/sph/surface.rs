@@ -3,14 +3,17 @@
 //! the walls, so the walls themselves can be observed).
 //!
 //! At a side wall the mirror ghosts fold the surface: a surface of slope s reaching the wall
-//! continues, in the ghosts, with slope −s, and the kernel sum there averages the kink, biasing the
-//! elevation by −s⟨|x|⟩ over a kernel radius. The wall's own boundary condition fixes that slope —
+//! continues, in the ghosts, with slope −s, and the kernel sum there averages the kink — a ridge at
+//! the high wall reads low, a trough at the low wall high, by |s|⟨|x|⟩ over a kernel radius. The wall's own boundary condition fixes that slope —
 //! no normal acceleration at the wall, so the surface meets it normal to the body force, to first
 //! order s = −a_x/g in the tank frame — and the mirror is right for the rest (the sloshing modes,
 //! cos kₙx, are even about the walls). So within reach of a side wall the detector sees the ghosts
 //! sheared by Δy = 2s(x_ghost − x_wall), which continues that slope through the wall. A lattice
 //! tilted to s = 0.1 (nx = 30) reads −4.8 % at the wall without the shear, −0.17 % with it
 //! (`tests/sph.rs`); the harmonic case's wall error fell from 3.5 to 1.75 % (0.5 ω1, nx = 60).
+//! The slope is bounded by [`MAX_WALL_SLOPE`]: steeper than that, the liquid at the wall is running
+//! up or falling (its vertical acceleration makes the true slope −a_x/(g + a_y)), and no one plane
+//! over a kernel radius describes it.
 //!
 //! Two detectors:
 //! - `density` (default): the highest point where ρ̂ reaches ρ0/2, found from the roof downwards and
@@ -40,6 +43,9 @@ pub struct SurfaceProbe {
     /// s = dη/dx at the side walls: −b_x/b_y for the body force b = (−a_x, −g) [m/s²].
     pub wall_slope: f64,
 }
+
+/// The largest |s| the ghosts are sheared for (a 27° surface at the wall).
+pub const MAX_WALL_SLOPE: f64 = 0.5;
 
 /// A point of the density field: position [m] and mass [kg/m].
 #[derive(Clone, Copy, Debug)]
@@ -86,7 +92,8 @@ impl SurfaceProbe {
             .iter()
             .filter(|q| (q.x - x).abs() < reach)
             .map(|q| {
-                let shear = if beyond(q.x) { 2.0 * self.wall_slope * (q.x - wall) } else { 0.0 };
+                let slope = self.wall_slope.clamp(-MAX_WALL_SLOPE, MAX_WALL_SLOPE);
+                let shear = if beyond(q.x) { 2.0 * slope * (q.x - wall) } else { 0.0 };
                 Point { x: q.x, y: q.y + shear, m: q.m }
             })
             .collect();
