@@ -82,6 +82,18 @@ mod tests {
         }
     }
 
+    /// p_H is zero at the still-surface point, ρ0 g d at depth d below it, and ρ0 a d a distance d
+    /// towards the wall the liquid is pushed against (b_x = −a).
+    #[test]
+    fn hydrostatic_pressure_grows_along_the_body_force() {
+        let (a, g) = (2.0, 9.81);
+        let state = Hydrostatic { eos: Tait::new(1000.0, g, 2.0, 40.0), body: (-a, -g), still: (1.5, 2.0) };
+        assert_eq!(state.pressure(1.5, 2.0), 0.0);
+        assert!((state.pressure(1.5, 1.0) - 1000.0 * g).abs() < 1e-9);
+        assert!((state.pressure(0.5, 2.0) - 1000.0 * a).abs() < 1e-9);
+        assert!((state.pressure(2.5, 2.0) + 1000.0 * a).abs() < 1e-9);
+    }
+
     #[test]
     fn dynamic_density_is_the_departure_from_the_hydrostatic_density() {
         // k = 40, tilted by a lateral acceleration: the Tait curve's slope at the bottom is 13 % off 1/c0².
