@@ -151,7 +151,8 @@ mod tests {
         assert!((linear_error(&scene(2.0), 0.2) / e - 2.0).abs() < 1e-12);
         assert!(linear_error(&scene(0.5), 0.1) > 2.0 * e);
         // kH = 2.09: (k a / 4) coth(kH) (1 + 3/(2 sinh²kH)) ≈ 0.295 a.
-        assert!((stokes_correction(&scene(2.0), 0.1) / 0.1 - 0.295).abs() < 0.005, "{e}");
+        let stokes = stokes_correction(&scene(2.0), 0.1);
+        assert!((stokes / 0.1 - 0.295).abs() < 0.005, "{stokes}");
     }
 
     /// A weak record picks linear, a violent one SPH (the bundled records, scaled).

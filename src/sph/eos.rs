@@ -59,9 +59,9 @@ impl Hydrostatic {
 
     /// ρ − ρ_H [kg/m³] of a point at (x, y) with density ρ and pressure p: (p − p_H) dρ/dp, the
     /// slope taken at the point's own state, dρ/dp = ρ/(γ (p + B)) for Tait — exact to first order
-    /// in p − p_H (relative error ≈ 0.43 (p − p_H)/B: 10⁻⁴ for
-    /// the harmonic case's 2 cm waves, a few 10⁻³ for a strong record's half-metre ones), and one division where
-    /// ρ(p_H) costs a power (measured: the neighbourhood build 13 % slower with it).
+    /// in p − p_H (relative error ≈ 0.43 (p − p_H)/B: 10⁻⁴ for the harmonic case's 2 cm waves, a
+    /// few 10⁻³ for a strong record's half-metre ones), and one division where ρ(p_H) costs a power
+    /// (measured: the neighbourhood build 13 % slower with it).
     #[inline]
     pub fn dynamic_density(&self, x: f64, y: f64, rho: f64, p: f64) -> f64 {
         (p - self.pressure(x, y)) * rho / (GAMMA as f64 * (p + self.eos.b))

@@ -4,10 +4,10 @@
 //!
 //! At a side wall the mirror ghosts fold the surface: a surface of slope s reaching the wall
 //! continues, in the ghosts, with slope −s, and the kernel sum there averages the kink — a ridge at
-//! the high wall reads low, a trough at the low wall high, by |s|⟨|x|⟩ over a kernel radius. The wall's own boundary condition fixes that slope —
-//! no normal acceleration at the wall, so the surface meets it normal to the body force, to first
-//! order s = −a_x/g in the tank frame — and the mirror is right for the rest (the sloshing modes,
-//! cos kₙx, are even about the walls). So within reach of a side wall the detector sees the ghosts
+//! the high wall reads low, a trough at the low wall high, by |s|⟨|x|⟩ over a kernel radius. The
+//! wall's own boundary condition fixes that slope — no normal acceleration at the wall, so the
+//! surface meets it normal to the body force, to first order s = −a_x/g in the tank frame — and the
+//! mirror is right for the rest (the sloshing modes, cos kₙx, are even about the walls). So within reach of a side wall the detector sees the ghosts
 //! sheared by Δy = 2s(x_ghost − x_wall), which continues that slope through the wall. A lattice
 //! tilted to s = 0.1 (nx = 30) reads −4.8 % at the wall without the shear, −0.17 % with it
 //! (`tests/sph.rs`); the harmonic case's wall error fell from 3.5 to 1.75 % (0.5 ω1, nx = 60).
@@ -87,12 +87,12 @@ impl SurfaceProbe {
             return None;
         };
         let beyond = |qx: f64| if wall == 0.0 { qx < 0.0 } else { qx > wall };
+        let slope = self.wall_slope.clamp(-MAX_WALL_SLOPE, MAX_WALL_SLOPE);
         let points = nb
             .packed
             .iter()
             .filter(|q| (q.x - x).abs() < reach)
             .map(|q| {
-                let slope = self.wall_slope.clamp(-MAX_WALL_SLOPE, MAX_WALL_SLOPE);
                 let shear = if beyond(q.x) { 2.0 * slope * (q.x - wall) } else { 0.0 };
                 Point { x: q.x, y: q.y + shear, m: q.m }
             })
