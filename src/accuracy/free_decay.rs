@@ -3,6 +3,12 @@
 //! cosine ([`crate::analysis::fit_decay`]); its period is compared with linear theory
 //! ([`LinearModel::periods`]) and its damping ratio is the scheme's numerical damping (the physical
 //! one of water in a 3 m tank, boundary layers included, is of order 10⁻⁴).
+//!
+//! The run must be long: ten periods (20 s) in [`Plan::full`](super::Plan::full). Over two periods
+//! (4 s) the fit is thrown by the higher modes an SPH start excites and by the scheme's slow drift
+//! of period: delta nx = 30 at h = 1.75Δx read −0.07 % at the wall and −0.62 % at 0.75 m from the
+//! same 4 s, −0.56 / −0.58 % from 30 s; delta nx = 60 read −0.65 % (ζ = 0.0013) from 4 s and
+//! −0.93 % (ζ = 0.0020) from 30 s, with 10 s windows scattering by ±0.25 %.
 
 use super::{Case, Config, Measurement, simulate};
 use crate::analysis::fit_decay;

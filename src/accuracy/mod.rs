@@ -162,7 +162,8 @@ impl Measurement {
 pub struct Plan {
     /// Every case but the dam break and rest runs once per config.
     pub configs: Vec<Config>,
-    /// Still-water depths [m] of the free decays, and their length [s].
+    /// Still-water depths [m] of the free decays, and their length [s] (ten periods and more: see
+    /// `free_decay`).
     pub decay_fills: Vec<f64>,
     pub decay_duration: f64,
     /// Forcing frequencies of the harmonic case, as multiples of ω1 (H = 2 m), the forcing's ramp
@@ -219,7 +220,7 @@ impl Plan {
         Plan {
             configs,
             decay_fills: vec![2.0, 1.5],
-            decay_duration: 4.0,
+            decay_duration: 20.0,
             harmonic_ratios: vec![0.5, 0.9, 1.3],
             harmonic_ramp: 15.0,
             harmonic_window: 25.0,
