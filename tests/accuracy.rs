@@ -44,6 +44,51 @@ fn quick_accuracy_gives_finite_figures_for_every_method() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// Every kind of run the chart can hold comes back from the CSV as the same config: the method
+/// label carries the integrator and a smoothing ratio that is not the default; a label that is
+/// none of them is an error naming the line and the label.
+#[test]
+fn configs_round_trip_through_the_csv() {
+    use slosh::scene::Integrator;
+    let adaptive = |method, nx| Config::sph(method, nx, TimeStepPolicy::Adaptive);
+    let configs = [
+        Config::linear(),
+        Config::sph(Method::Seed, 30, TimeStepPolicy::Fixed),
+        adaptive(Method::Delta, 60).at_cfl(1.5),
+        adaptive(Method::Delta, 60).with(Integrator::Midpoint),
+        adaptive(Method::Delta, 30).at_cfl(1.0).smoothed(2.0),
+        adaptive(Method::Delta, 60).with(Integrator::Midpoint).smoothed(1.75),
+    ];
+    let case = accuracy::Case { name: "case".into(), error: "e".into(), second: "s".into() };
+    let measurements = configs
+        .iter()
+        .map(|&config| accuracy::Measurement {
+            case: case.clone(),
+            config,
+            error: 0.1,
+            second: 0.2,
+            simulated: 1.0,
+            wall: 1.0,
+            cpu: 1.0,
+            outcome: "ok".into(),
+        })
+        .collect();
+    let report =
+        accuracy::Report { machine: String::new(), measurements, reference: configs[2], reference_cpu: 0.0, wall: 0.0 };
+    let labels: Vec<String> = report.measurements.iter().map(|m| m.config.method_label()).collect();
+    assert_eq!(labels, ["linear", "seed", "delta", "delta-midpoint", "delta-h2", "delta-midpoint-h1.75"]);
+    let dir = std::env::temp_dir().join(format!("slosh-labels-{}", std::process::id()));
+    let path = dir.join("accuracy.csv");
+    report.write_csv(&path).unwrap();
+    let back: Vec<Config> = accuracy::read_csv(&path).unwrap().iter().map(|m| m.config).collect();
+    assert_eq!(back, configs);
+    let text = std::fs::read_to_string(&path).unwrap().replace("delta-h2", "delta-hx");
+    std::fs::write(&path, text).unwrap();
+    let error = accuracy::read_csv(&path).unwrap_err().to_string();
+    assert!(error.contains("line 6") && error.contains("delta-hx"), "{error}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 /// Dam break at nx = 60 (the column a = 0.5 m is 10 particles wide): the surge front follows the
 /// experiments of Martin & Moyce (1952) and Koshizuka & Oka (1996) within an RMS of 0.6 a. The
 /// bound is loose on purpose: the experiments lag a free-slip inviscid model (the gate is not

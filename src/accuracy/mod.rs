@@ -48,6 +48,8 @@ pub struct Config {
     pub cfl: f64,
     /// Time integration of the delta scheme.
     pub integrator: Integrator,
+    /// The delta scheme's h/Δx (the scenes' `delta.smoothing_ratio`, 1.5 by default).
+    pub smoothing_ratio: f64,
 }
 
 impl Config {
@@ -58,12 +60,24 @@ impl Config {
     /// An SPH method at the scenes' default CFL number and integrator.
     pub fn sph(method: Method, nx: usize, time_step: TimeStepPolicy) -> Config {
         let defaults = Scene::default();
-        Config { method, nx, time_step, cfl: defaults.sph.cfl, integrator: defaults.delta.integrator }
+        Config {
+            method,
+            nx,
+            time_step,
+            cfl: defaults.sph.cfl,
+            integrator: defaults.delta.integrator,
+            smoothing_ratio: defaults.delta.smoothing_ratio,
+        }
     }
 
     /// The same with the delta scheme's integrator `integrator`.
     pub fn with(self, integrator: Integrator) -> Config {
         Config { integrator, ..self }
+    }
+
+    /// The same with the delta scheme's h/Δx at `ratio`.
+    pub fn smoothed(self, ratio: f64) -> Config {
+        Config { smoothing_ratio: ratio, ..self }
     }
 
     /// The same with the adaptive time step at CFL number `cfl`.
@@ -83,16 +97,23 @@ impl Config {
             s.sph.time_step = self.time_step;
             s.sph.cfl = self.cfl;
             s.delta.integrator = self.integrator;
+            s.delta.smoothing_ratio = self.smoothing_ratio;
         }
         s
     }
 
-    /// The method's name, `delta-midpoint` for delta with the midpoint integrator (not the default).
+    /// The method's name: `delta-midpoint` for delta with the midpoint integrator, and `-h2` (say)
+    /// after it for h = 2Δx — each only where it is not the default.
     pub fn method_label(&self) -> String {
-        match (self.method, self.integrator) {
-            (Method::Delta, Integrator::Midpoint) => "delta-midpoint".into(),
-            (m, _) => m.name().into(),
+        let defaults = Scene::default().delta;
+        let mut label = match (self.method, self.integrator) {
+            (Method::Delta, Integrator::Midpoint) => "delta-midpoint".to_string(),
+            (m, _) => m.name().to_string(),
+        };
+        if self.method == Method::Delta && self.smoothing_ratio != defaults.smoothing_ratio {
+            label += &format!("-h{}", self.smoothing_ratio);
         }
+        label
     }
 
     /// The time-step policy for people: `fixed` or e.g. `cfl=0.3`.
@@ -199,7 +220,8 @@ pub enum CaseKind {
 impl Plan {
     /// Linear; seed at nx = 30 (the paper's fixed Δt and CFL 0.3) and 60 (CFL 0.3: seed is stable
     /// only to CFL 0.5); delta (symplectic Euler) at nx = 30 and 60, CFL 0.3 and 1, and 1.5 at 60;
-    /// delta with the midpoint integrator at nx = 60, CFL 1; the whole KOBE record against delta at
+    /// delta with the midpoint integrator at nx = 60, CFL 1; delta with h = 2Δx at nx = 30 and 60,
+    /// CFL 1 (half the period error, see `free_decay`); the whole KOBE record against delta at
     /// nx = 120, CFL 1, so that nx = 30, 60 and 120 show its convergence; about 45 CPU minutes.
     /// Seed at nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
     pub fn full() -> Plan {
@@ -216,6 +238,8 @@ impl Plan {
             Config::sph(Delta, 60, Adaptive).at_cfl(1.0),
             Config::sph(Delta, 60, Adaptive).at_cfl(1.5),
             Config::sph(Delta, 60, Adaptive).at_cfl(1.0).with(Integrator::Midpoint),
+            Config::sph(Delta, 30, Adaptive).at_cfl(1.0).smoothed(2.0),
+            Config::sph(Delta, 60, Adaptive).at_cfl(1.0).smoothed(2.0),
         ];
         Plan {
             configs,
@@ -442,18 +466,28 @@ pub fn read_csv(path: &Path) -> Result<Vec<Measurement>, crate::Error> {
                 text.parse().map_err(|_| bad(line, &format!("not a number: {text}")))
             }
         };
-        let (method, integrator) = match cell(1)? {
+        let label = cell(1)?;
+        let unknown = || bad(line, &format!("unknown method {label}"));
+        // `delta-midpoint-h2` = delta, midpoint integrator, h = 2Δx (see `Config::method_label`).
+        let (name, ratio) = match label.split_once("-h") {
+            Some((name, ratio)) => (name, Some(ratio.parse::<f64>().map_err(|_| unknown())?)),
+            None => (label, None),
+        };
+        let (method, integrator) = match name {
             "linear" => (Method::Linear, Integrator::SymplecticEuler),
             "seed" => (Method::Seed, Integrator::SymplecticEuler),
             "delta" => (Method::Delta, Integrator::SymplecticEuler),
             "delta-midpoint" => (Method::Delta, Integrator::Midpoint),
-            other => return Err(bad(line, &format!("unknown method {other}"))),
+            _ => return Err(unknown()),
         };
         let config = if method == Method::Linear {
             Config::linear()
         } else {
             let nx = cell(2)?.parse().map_err(|_| bad(line, "nx is not a whole number"))?;
-            let fixed = Config::sph(method, nx, TimeStepPolicy::Fixed).with(integrator);
+            let mut fixed = Config::sph(method, nx, TimeStepPolicy::Fixed).with(integrator);
+            if let Some(ratio) = ratio {
+                fixed = fixed.smoothed(ratio);
+            }
             match cell(3)? {
                 "fixed" => fixed,
                 step => {

@@ -59,7 +59,8 @@ const MARGIN_RIGHT: f64 = 24.0;
 const MARGIN_BOTTOM: f64 = 52.0;
 const FONT: &str = "font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\"";
 /// Distinct, colour-blind-tolerant line colours (matplotlib's "tab10"), reused in order per panel.
-const COLOURS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const COLOURS: [&str; 10] =
+    ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"];
 
 /// Writes the panels as an SVG file at `path` (its directory is created if missing).
 pub fn plot(x_label: &str, panels: &[Panel], path: &Path) -> Result<(), WriteError> {
