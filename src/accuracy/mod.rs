@@ -222,7 +222,7 @@ impl Plan {
     /// only to CFL 0.5); delta (symplectic Euler) at nx = 30 and 60, CFL 0.3 and 1, and 1.5 at 60;
     /// delta with the midpoint integrator at nx = 60, CFL 1; delta with h = 2Δx at nx = 30 and 60,
     /// CFL 1 (half the period error, see `free_decay`); the whole KOBE record against delta at
-    /// nx = 120, CFL 1, so that nx = 30, 60 and 120 show its convergence; about 45 CPU minutes.
+    /// nx = 120, CFL 1, so that nx = 30, 60 and 120 show its convergence; about 65 CPU minutes.
     /// Seed at nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
