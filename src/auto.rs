@@ -33,7 +33,7 @@ pub const LINEAR_RECORD_FACTOR: f64 = 3.4;
 /// (errors of one sign would give a ratio of 3, not the measured 1.79): nx = 120's is extrapolated.
 ///
 /// Known to be optimistic: that reference is an h = 1.5Δx run and shares the scheme's period error
-/// (−0.9 % at every nx); against nx = 120 at h = 2.5Δx, nx = 60 and 120 measure 37 % and 31 %
+/// (−0.8 to −0.93 % at nx = 30 to 120); against nx = 120 at h = 2.5Δx, nx = 60 and 120 measure 37 % and 31 %
 /// (README, *Accuracy*). To be rebuilt on that reference, with h/Δx among the choices.
 pub const DELTA_ERRORS: [(usize, f64); 3] = [(30, 0.269), (60, 0.134), (120, 0.067)];
 

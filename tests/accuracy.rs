@@ -46,7 +46,8 @@ fn quick_accuracy_gives_finite_figures_for_every_method() {
 
 /// Every kind of run the chart can hold comes back from the CSV as the same config: the method
 /// label carries the integrator and a smoothing ratio that is not the default; a label that is
-/// none of them is an error naming the line and the label.
+/// none of them (an unknown or out-of-range ratio, a ratio on a scheme without one) is an error
+/// naming the line and the label.
 #[test]
 fn configs_round_trip_through_the_csv() {
     use slosh::scene::Integrator;
@@ -82,10 +83,13 @@ fn configs_round_trip_through_the_csv() {
     report.write_csv(&path).unwrap();
     let back: Vec<Config> = accuracy::read_csv(&path).unwrap().iter().map(|m| m.config).collect();
     assert_eq!(back, configs);
-    let text = std::fs::read_to_string(&path).unwrap().replace("delta-h2", "delta-hx");
-    std::fs::write(&path, text).unwrap();
-    let error = accuracy::read_csv(&path).unwrap_err().to_string();
-    assert!(error.contains("line 6") && error.contains("delta-hx"), "{error}");
+    assert_eq!(configs[4].scene(2.0).delta.smoothing_ratio, 2.0);
+    let original = std::fs::read_to_string(&path).unwrap();
+    for bad in ["delta-hx", "delta-hNaN", "delta-h9", "seed-h2"] {
+        std::fs::write(&path, original.replace("delta-h2", bad)).unwrap();
+        let error = accuracy::read_csv(&path).unwrap_err().to_string();
+        assert!(error.contains("line 6") && error.contains(bad), "{bad}: {error}");
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -221,8 +221,9 @@ impl Plan {
     /// Linear; seed at nx = 30 (the paper's fixed Δt and CFL 0.3) and 60 (CFL 0.3: seed is stable
     /// only to CFL 0.5); delta (symplectic Euler) at nx = 30 and 60, CFL 0.3 and 1, and 1.5 at 60;
     /// delta with the midpoint integrator at nx = 60, CFL 1; delta with h = 2Δx at nx = 30 and 60,
-    /// CFL 1 (half the period error, see `free_decay`); the whole KOBE record against delta at
-    /// nx = 120, CFL 1, so that nx = 30, 60 and 120 show its convergence; about 65 CPU minutes.
+    /// CFL 1 (half the period error: README, *Accuracy*); the whole KOBE record against delta at
+    /// nx = 120, CFL 1, so that nx = 30, 60 and 120 show its convergence; about 80 CPU minutes (AMD EPYC,
+    /// two benchmark processes side by side).
     /// Seed at nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
@@ -469,8 +470,13 @@ pub fn read_csv(path: &Path) -> Result<Vec<Measurement>, crate::Error> {
         let label = cell(1)?;
         let unknown = || bad(line, &format!("unknown method {label}"));
         // `delta-midpoint-h2` = delta, midpoint integrator, h = 2Δx (see `Config::method_label`).
+        // Only delta has a smoothing ratio, and only one a scene accepts (1 to 3).
         let (name, ratio) = match label.split_once("-h") {
-            Some((name, ratio)) => (name, Some(ratio.parse::<f64>().map_err(|_| unknown())?)),
+            Some((name, ratio)) if name.starts_with("delta") => {
+                let ratio = ratio.parse::<f64>().ok().filter(|r| (1.0..=3.0).contains(r)).ok_or_else(unknown)?;
+                (name, Some(ratio))
+            }
+            Some(_) => return Err(unknown()),
             None => (label, None),
         };
         let (method, integrator) = match name {
