@@ -178,7 +178,8 @@ fn delta_hydrostatic_rest() {
 /// tank-frame hydrostatic surface under a base acceleration a, is read at both walls as that plane,
 /// within 0.5 % with the `delta` scheme's kernel and 1.5 % with the seed scheme's wider one
 /// (measured at nx = 30: −0.17 / +0.13 % and −0.87 %). Read through the mirror ghosts as they are,
-/// the plane is folded into a ridge at the high wall and a trough at the low one, and reads −4.8 % and −6.6 % (`src/sph/surface.rs`).
+/// the plane is folded into a ridge at the high wall and a trough at the low one, and reads −4.8 %
+/// and −6.6 % (`src/sph/surface.rs`).
 #[test]
 fn a_tilted_lattice_reads_as_its_plane_at_the_walls() {
     for (method, tolerance) in [(Method::Delta, 0.005), (Method::Seed, 0.015)] {

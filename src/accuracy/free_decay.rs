@@ -7,9 +7,9 @@
 //! The run must be long: ten periods (20 s) in [`Plan::full`](super::Plan::full). Over two periods
 //! (4 s) the fit is thrown by the higher modes an SPH start excites and by the scheme's slow drift
 //! of period: delta nx = 30 at h = 1.75Δx read −0.07 % at the wall and −0.62 % at 0.75 m (the
-//! antisymmetric part of two probes, a check beside this case) from the
-//! same 4 s, −0.56 / −0.58 % from 30 s; delta nx = 60 read −0.65 % (ζ = 0.0013) from 4 s and
-//! −0.93 % (ζ = 0.0020) from 30 s, with 10 s windows scattering by ±0.25 %.
+//! antisymmetric part of two probes, a check beside this case) from the same 4 s, −0.56 / −0.58 %
+//! from 30 s; delta nx = 60 read −0.65 % (ζ = 0.0013) from 4 s and −0.93 % (ζ = 0.0020) from
+//! 30 s, with 10 s windows scattering by ±0.25 %.
 
 use super::{Case, Config, Measurement, simulate};
 use crate::analysis::fit_decay;

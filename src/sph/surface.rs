@@ -7,8 +7,9 @@
 //! the high wall reads low, a trough at the low wall high, by |s|⟨|x|⟩ over a kernel radius. The
 //! wall's own boundary condition fixes that slope — no normal acceleration at the wall, so the
 //! surface meets it normal to the body force, to first order s = −a_x/g in the tank frame — and the
-//! mirror is right for the rest (the sloshing modes, cos kₙx, are even about the walls). So within reach of a side wall the detector sees the ghosts
-//! sheared by Δy = 2s(x_ghost − x_wall), which continues that slope through the wall. A lattice
+//! mirror is right for the rest (the sloshing modes, cos kₙx, are even about the walls). So within
+//! reach of a side wall the detector sees the ghosts sheared by Δy = 2s(x_ghost − x_wall), which
+//! continues that slope through the wall. A lattice
 //! tilted to s = 0.1 (nx = 30) reads −4.8 % at the wall without the shear, −0.17 % with it
 //! (`tests/sph.rs`); the harmonic case's wall error fell from 3.5 to 1.75 % (0.5 ω1, nx = 60).
 //! The slope is bounded by [`MAX_WALL_SLOPE`]: steeper than that, the liquid at the wall is running
