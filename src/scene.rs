@@ -53,7 +53,7 @@ pub enum Method {
     /// hydrostatic ghost pressure and no gap, symplectic time integration.
     Delta,
     /// Chosen from the expected wave amplitude and a tolerance (see `slosh::auto`): `linear` when
-    /// its predicted error is small enough, else `delta` at a sufficient resolution.
+    /// its predicted error is small enough, else `delta` at a sufficient resolution and h/Δx.
     Auto,
 }
 
@@ -140,9 +140,10 @@ pub struct SphSettings {
     pub time_step: TimeStepPolicy,
     /// Fixed time step [s] (the paper: 1.25·10⁻⁴ s).
     pub dt: f64,
-    /// Courant number of the adaptive policy, against the particle spacing:
-    /// Δt = cfl · min(Δx / (c0 + |u|max), √(Δx / |a|max), Δx²/ν). Measured limits (docs/stability.svg):
-    /// seed stable to 0.5, delta (symplectic Euler) to 2; the default 0.3 suits both.
+    /// Courant number of the adaptive policy, against the particle spacing at the method's default
+    /// h/Δx: Δt = cfl · min(ℓ / (c0 + |u|max), √(ℓ / |a|max), ℓ²/ν), ℓ = [`Scene::step_length`].
+    /// Measured limits (docs/stability.svg): seed stable to 0.5, delta (symplectic Euler) to 2;
+    /// the default 0.3 suits both.
     pub cfl: f64,
     /// Stiffness factor k of the equation of state, B = k ρ0 g H / γ, i.e. c0 = √(k g H)
     /// (the paper: 200).
@@ -488,6 +489,19 @@ impl Scene {
         self.tank.length / self.sph.nx as f64
     }
 
+    /// The length ℓ [m] the adaptive time step is measured against: Δx times the SPH method's h/Δx
+    /// over its default (seed 4, delta 1.5), so exactly Δx at the defaults. The stable step of SPH
+    /// scales with the smoothing length h (Monaghan 1992, the CFL and force conditions): measured
+    /// for delta at h = 2.5Δx, nx = 30, the step 1.67× longer leaves the decay period and harmonic
+    /// figures within 0.1 % of their values and halves the CPU time.
+    pub fn step_length(&self) -> f64 {
+        let (ratio, default) = match self.method {
+            Method::Delta => (self.delta.smoothing_ratio, DeltaSettings::default().smoothing_ratio),
+            _ => (self.seed.smoothing_ratio, SeedSettings::default().smoothing_ratio),
+        };
+        self.dx() * (ratio / default)
+    }
+
     /// Particle rows in the fill depth, Ny = round(H / Δx) (the paper's rule).
     pub fn fill_rows(&self) -> usize {
         (self.fill_height / self.dx()).round() as usize
@@ -508,6 +522,22 @@ mod tests {
         s.validate().unwrap();
         assert_eq!((s.tank.length, s.tank.height, s.fill_height), (3.0, 3.0, 2.0));
         assert_eq!(s.fill_rows(), 40);
+    }
+
+    /// At the default h/Δx the step's length is Δx bit for bit (so the defaults' runs are unchanged);
+    /// a wider kernel scales it.
+    #[test]
+    fn step_length_is_dx_at_the_default_kernel() {
+        for method in [Method::Seed, Method::Delta] {
+            let mut s = Scene { method, ..Scene::default() };
+            s.sph.nx = 70;
+            assert_eq!(s.step_length().to_bits(), s.dx().to_bits(), "{method:?}");
+        }
+        let mut s = Scene { method: Method::Delta, ..Scene::default() };
+        s.delta.smoothing_ratio = 2.5;
+        assert!((s.step_length() / s.dx() - 2.5 / 1.5).abs() < 1e-15);
+        s.seed.smoothing_ratio = 2.0; // seed's ratio does not touch delta's step
+        assert!((s.step_length() / s.dx() - 2.5 / 1.5).abs() < 1e-15);
     }
 
     #[test]

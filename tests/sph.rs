@@ -264,3 +264,31 @@ fn delta_integrators_agree_on_free_sloshing() {
     let (large_step, _) = history(Integrator::SymplecticEuler, 1.9);
     assert!((large_step / euler - 1.0).abs() < 5e-3, "CFL 1.9: period {large_step} against {euler}");
 }
+
+/// The adaptive step is measured against h (`Scene::step_length`): at h = 2.5Δx the delta scheme
+/// takes 1.5/2.5 of the steps of the same CFL number at h = 1.5Δx, and its free sloshing is the one
+/// a step that much shorter gives (measured at nx = 30 over 20 s: period error 0.519 % either way).
+#[test]
+fn a_wider_kernel_takes_proportionally_longer_steps_to_the_same_answer() {
+    let mut scene = delta(20, 2.0);
+    scene.sph.cfl = 1.0;
+    let history = |ratio: f64, cfl: f64| {
+        let mut s = scene.clone();
+        s.delta.smoothing_ratio = ratio;
+        s.sph.cfl = cfl;
+        // Outputs every 0.05 s: the steps fit the interval in equal parts, so a shorter interval
+        // would round the two step counts to the same number.
+        let (model, out) = run(Model::with_initial_mode(&s, 0.05).unwrap(), 3.0, 0.05, |_| 0.0);
+        let Model::Sph(sph) = &model else { unreachable!("an SPH model") };
+        let t: Vec<f64> = out.iter().map(|o| o.time).collect();
+        let eta: Vec<f64> = out.iter().map(|o| 0.5 * (o.eta_left - o.eta_right)).collect();
+        (decay(&t, &eta).expect("an oscillation").period, sph.work().1 as f64)
+    };
+    let (_, default_steps) = history(1.5, 1.0);
+    let (wide, wide_steps) = history(2.5, 1.0);
+    let (short, short_steps) = history(2.5, 0.6);
+    let ratio = wide_steps / default_steps;
+    assert!((ratio - 0.6).abs() < 0.05, "steps at h = 2.5Δx over h = 1.5Δx: {ratio}");
+    assert!((wide_steps / short_steps - 0.6).abs() < 0.05, "{wide_steps} against {short_steps} steps");
+    assert!((wide / short - 1.0).abs() < 2e-3, "periods {wide} and {short}");
+}

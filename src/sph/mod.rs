@@ -150,6 +150,11 @@ impl SphModel {
         }
     }
 
+    /// The scene the model was built from (for `auto`, the resolved one).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
     /// Interacting pairs summed over all steps, and the steps taken so far.
     pub fn work(&self) -> (u64, u64) {
         (self.pairs, self.steps)
@@ -199,16 +204,16 @@ impl SphModel {
             TimeStepPolicy::Fixed => s.dt,
             TimeStepPolicy::Adaptive => {
                 let n = self.particles.len();
-                let dx = self.scene.dx();
+                let length = self.scene.step_length();
                 // The largest squared norms, one square root each (hypot per particle cost 3 % of a step).
                 let max_norm =
                     |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(x, y)| x * x + y * y).fold(0.0, f64::max).sqrt();
                 let speed = max_norm(&self.particles.u, &self.particles.v);
                 let accel = max_norm(&rates[n..2 * n], &rates[2 * n..]);
                 let nu = self.scene.fluid.viscosity / self.scene.fluid.density;
-                let acoustic = dx / (self.eos.sound_speed() + speed);
-                let force = if accel > 0.0 { (dx / accel).sqrt() } else { f64::INFINITY };
-                let viscous = if nu > 0.0 { dx * dx / nu } else { f64::INFINITY };
+                let acoustic = length / (self.eos.sound_speed() + speed);
+                let force = if accel > 0.0 { (length / accel).sqrt() } else { f64::INFINITY };
+                let viscous = if nu > 0.0 { length * length / nu } else { f64::INFINITY };
                 s.cfl * acoustic.min(force).min(viscous)
             }
         }
