@@ -1,7 +1,7 @@
 //! The accuracy and stability benchmarks' library functions, on small subsets (run in release:
 //! `cargo test --release --test accuracy`).
 
-use slosh::accuracy::stability::{self, Outcome};
+use slosh::accuracy::stability::{self, Outcome, Scheme};
 use slosh::accuracy::{self, Config, Plan};
 use slosh::scene::{Method, TimeStepPolicy};
 
@@ -118,14 +118,14 @@ fn dam_break_front_follows_the_experiments() {
 /// time and cause, and its figures (of the last good state) are finite.
 #[test]
 fn unstable_setting_is_reported_with_time_and_cause() {
-    let cell = stability::cell(Method::Seed, 20, 2.0, 1.0).unwrap();
+    let cell = stability::cell(Scheme::new(Method::Seed), 20, 2.0, 1.0).unwrap();
     assert!(cell.outcome.is_failure(), "{}", cell.describe());
     let failure = cell.failure.as_ref().expect("a solver error");
     assert!(failure.time < 1.0 && failure.time == cell.simulated, "{}", cell.describe());
     assert!(matches!(cell.outcome, Outcome::DensityBlowUp | Outcome::NonFinite | Outcome::TimeStepCollapse));
     assert!(cell.min_spacing.is_finite() && cell.escaped.is_finite() && cell.cpu.is_finite());
     // And a stable setting is reported stable.
-    let cell = stability::cell(Method::Delta, 20, 0.3, 0.5).unwrap();
+    let cell = stability::cell(Scheme::new(Method::Delta), 20, 0.3, 0.5).unwrap();
     assert_eq!(cell.outcome, Outcome::Stable, "{}", cell.describe());
     assert!(cell.min_spacing > 0.5, "{}", cell.describe());
 }

@@ -21,10 +21,40 @@ const FILL: f64 = 2.0;
 /// Below this smallest pair distance over Δx the particles count as clumped.
 pub const CLUMPED: f64 = 0.3;
 
+/// A scheme of the map: an SPH method, and for delta its smoothing length h/Δx (the choices of
+/// method `auto` include h = 2.5Δx, so the map covers it too).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scheme {
+    pub method: Method,
+    pub smoothing_ratio: f64,
+}
+
+impl Scheme {
+    /// `method` at the scenes' default h/Δx.
+    pub fn new(method: Method) -> Scheme {
+        Scheme { method, smoothing_ratio: Scene::default().delta.smoothing_ratio }
+    }
+
+    /// The same at h/Δx = `ratio` (delta only reads it).
+    pub fn smoothed(self, ratio: f64) -> Scheme {
+        Scheme { smoothing_ratio: ratio, ..self }
+    }
+
+    /// The accuracy benchmark's config of this scheme at `nx` and CFL `cfl` (adaptive Δt).
+    fn config(self, nx: usize, cfl: f64) -> Config {
+        Config::sph(self.method, nx, TimeStepPolicy::Adaptive).smoothed(self.smoothing_ratio).at_cfl(cfl)
+    }
+
+    /// E.g. `seed`, `delta`, `delta-h2.5` (as the accuracy chart names it).
+    pub fn name(self) -> String {
+        self.config(0, 1.0).method_label()
+    }
+}
+
 /// Which runs to make.
 #[derive(Clone, Debug)]
 pub struct Plan {
-    pub methods: Vec<Method>,
+    pub schemes: Vec<Scheme>,
     /// CFL numbers (against Δx, see [`crate::scene::SphSettings::cfl`]) and resolutions of the map.
     pub cfls: Vec<f64>,
     pub nxs: Vec<usize>,
@@ -41,13 +71,18 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// CFL 0.2 … 3 × nx = 20, 30, 60, 1 s each (half a sloshing period: an instability of the
-    /// scheme shows within a few hundred steps); 300 s (150 periods) of free sloshing at nx = 20; the
-    /// violent case over the first 5 s of NORTHR/RRS228 (its strong motion, up to 0.83 g × 1.5) at
-    /// nx = 30; the last two at each scheme's working CFL number. A few CPU minutes.
+    /// Seed, delta and delta at h = 2.5Δx; CFL 0.2 … 3 × nx = 20, 30, 60, 1 s each (half a
+    /// sloshing period: an instability of the scheme shows within a few hundred steps); 300 s
+    /// (150 periods) of free sloshing at nx = 20; the violent case over the first 5 s of
+    /// NORTHR/RRS228 (its strong motion, up to 0.83 g × 1.5) at nx = 30; the last two at each
+    /// scheme's working CFL number. About 4.5 CPU minutes.
     pub fn full() -> Plan {
         Plan {
-            methods: vec![Method::Seed, Method::Delta],
+            schemes: vec![
+                Scheme::new(Method::Seed),
+                Scheme::new(Method::Delta),
+                Scheme::new(Method::Delta).smoothed(2.5),
+            ],
             cfls: vec![0.2, 0.3, 0.5, 0.8, 1.2, 1.5, 2.0, 3.0],
             nxs: vec![20, 30, 60],
             duration: 1.0,
@@ -140,7 +175,7 @@ impl Outcome {
 #[derive(Clone, Debug)]
 pub struct Cell {
     pub kind: Kind,
-    pub method: Method,
+    pub scheme: Scheme,
     pub nx: usize,
     pub cfl: f64,
     pub outcome: Outcome,
@@ -168,9 +203,9 @@ impl Cell {
     /// One line for people.
     pub fn describe(&self) -> String {
         let mut s = format!(
-            "{:<7} {:<5} nx={:<3} cfl={:<4} {:<18} t={:>7.3} s escaped={} min pair/Δx={:.3} cpu={:.2} s",
+            "{:<7} {:<10} nx={:<3} cfl={:<4} {:<18} t={:>7.3} s escaped={} min pair/Δx={:.3} cpu={:.2} s",
             format!("{:?}", self.kind).to_lowercase(),
-            self.method.name(),
+            self.scheme.name(),
             self.nx,
             self.cfl,
             self.outcome.name(),
@@ -192,11 +227,9 @@ impl Cell {
     }
 }
 
-/// The scene of a free-sloshing run of `method` at `nx` and CFL `cfl` (adaptive Δt).
-fn scene(method: Method, nx: usize, cfl: f64, fill: f64) -> Scene {
-    let mut s = Config::sph(method, nx, TimeStepPolicy::Adaptive).scene(fill);
-    s.sph.cfl = cfl;
-    s
+/// The scene of a run of `scheme` at `nx` and CFL `cfl` (adaptive Δt) at still-water depth `fill` [m].
+fn scene(scheme: Scheme, nx: usize, cfl: f64, fill: f64) -> Scene {
+    scheme.config(nx, cfl).scene(fill)
 }
 
 /// The first sloshing mode, a = [`AMPLITUDE`], at rest in `scene`. Scene validation refuses
@@ -212,31 +245,31 @@ fn free_sloshing(scene: &Scene) -> Result<Model, crate::Error> {
 }
 
 /// A free-sloshing map cell: the first mode at H = 2 m for `duration` [s].
-pub fn cell(method: Method, nx: usize, cfl: f64, duration: f64) -> Result<Cell, crate::Error> {
-    let scene = scene(method, nx, cfl, FILL);
+pub fn cell(scheme: Scheme, nx: usize, cfl: f64, duration: f64) -> Result<Cell, crate::Error> {
+    let scene = scene(scheme, nx, cfl, FILL);
     let run = simulate(free_sloshing(&scene)?, duration, 0.01, &|_| 0.0, &mut |_| ());
-    Ok(classify(Kind::Map, method, nx, cfl, &scene, run))
+    Ok(classify(Kind::Map, scheme, nx, cfl, &scene, run))
 }
 
-/// The long free-sloshing run of `method` at its working CFL number.
-pub fn long(method: Method, nx: usize, duration: f64) -> Result<Cell, crate::Error> {
-    let cfl = method.working_cfl();
-    let scene = scene(method, nx, cfl, FILL);
+/// The long free-sloshing run of `scheme` at its working CFL number.
+pub fn long(scheme: Scheme, nx: usize, duration: f64) -> Result<Cell, crate::Error> {
+    let cfl = scheme.method.working_cfl();
+    let scene = scene(scheme, nx, cfl, FILL);
     let run = simulate(free_sloshing(&scene)?, duration, 0.01, &|_| 0.0, &mut |_| ());
     let period = crate::linear::LinearModel::periods(&Scene { method: Method::Linear, ..scene.clone() })[0];
     let last = run.outputs.iter().filter(|o| o.time >= run.simulated - period);
     let amplitude = last.map(|o| 0.5 * (o.eta_left - o.eta_right).abs()).fold(0.0, f64::max);
     let drift = (amplitude / AMPLITUDE).powi(2) - 1.0;
-    let mut c = classify(Kind::Long, method, nx, cfl, &scene, run);
+    let mut c = classify(Kind::Long, scheme, nx, cfl, &scene, run);
     c.energy_drift = Some(drift);
     Ok(c)
 }
 
-/// The violent case of `method`: the plan's fill under the scaled record window, from rest.
-pub fn violent(method: Method, plan: &Plan, record: &Record) -> Result<Cell, crate::Error> {
-    let cfl = method.working_cfl();
+/// The violent case of `scheme`: the plan's fill under the scaled record window, from rest.
+pub fn violent(scheme: Scheme, plan: &Plan, record: &Record) -> Result<Cell, crate::Error> {
+    let cfl = scheme.method.working_cfl();
     let fill = plan.violent_fill * Scene::default().tank.height;
-    let scene = scene(method, plan.violent_nx, cfl, fill);
+    let scene = scene(scheme, plan.violent_nx, cfl, fill);
     let (start, end) = plan.violent_window;
     let a_x = |t: f64| plan.violent_scale * record.at(t + start);
     let mut roof = (false, 0.0f64);
@@ -245,12 +278,12 @@ pub fn violent(method: Method, plan: &Plan, record: &Record) -> Result<Cell, cra
         roof = (roof.0 || o.roof_contact > 0.0, roof.1.max(o.roof_pressure_max));
     };
     let run = simulate(Model::new(&scene)?, end - start, 0.01, &a_x, &mut observe);
-    let mut c = classify(Kind::Violent, method, plan.violent_nx, cfl, &scene, run);
+    let mut c = classify(Kind::Violent, scheme, plan.violent_nx, cfl, &scene, run);
     c.roof = Some(roof);
     Ok(c)
 }
 
-fn classify(kind: Kind, method: Method, nx: usize, cfl: f64, scene: &Scene, run: Timed) -> Cell {
+fn classify(kind: Kind, scheme: Scheme, nx: usize, cfl: f64, scene: &Scene, run: Timed) -> Cell {
     let o = run.model.outputs();
     let min_spacing = min_pair_distance(&run.model) / scene.dx();
     let outcome = match run.failure.as_ref().map(|e| &e.cause) {
@@ -264,7 +297,7 @@ fn classify(kind: Kind, method: Method, nx: usize, cfl: f64, scene: &Scene, run:
     };
     Cell {
         kind,
-        method,
+        scheme,
         nx,
         cfl,
         outcome,
@@ -314,16 +347,16 @@ pub fn run(plan: &Plan, record: &Record, progress: &mut (dyn FnMut(&Cell) + Send
             progress(&c);
             cells.push(c);
         };
-        for &method in &plan.methods {
+        for &scheme in &plan.schemes {
             for &nx in &plan.nxs {
                 for &cfl in &plan.cfls {
-                    keep(cell(method, nx, cfl, plan.duration)?);
+                    keep(cell(scheme, nx, cfl, plan.duration)?);
                 }
             }
         }
-        for &method in &plan.methods {
-            keep(long(method, plan.long.0, plan.long.1)?);
-            keep(violent(method, plan, record)?);
+        for &scheme in &plan.schemes {
+            keep(long(scheme, plan.long.0, plan.long.1)?);
+            keep(violent(scheme, plan, record)?);
         }
         Ok(Report { plan: plan.clone(), cells, wall: start.elapsed().as_secs_f64() })
     })
@@ -332,10 +365,10 @@ pub fn run(plan: &Plan, record: &Record, progress: &mut (dyn FnMut(&Cell) + Send
 impl Report {
     pub fn summary(&self) -> String {
         let mut s = format!("{} · runs on 1 thread\n", crate::bench::machine());
-        for &method in &self.plan.methods {
+        for &scheme in &self.plan.schemes {
             s += &format!(
                 "\n{} — outcome after {} s of free sloshing (CFL × nx)\n{:>8}",
-                method.name(),
+                scheme.name(),
                 self.plan.duration,
                 "nx\\cfl"
             );
@@ -344,7 +377,7 @@ impl Report {
             }
             for &nx in &self.plan.nxs {
                 s += &format!("\n{nx:>8}");
-                for c in self.cells.iter().filter(|c| c.kind == Kind::Map && c.method == method && c.nx == nx) {
+                for c in self.cells.iter().filter(|c| c.kind == Kind::Map && c.scheme == scheme && c.nx == nx) {
                     let text = if c.outcome.is_failure() {
                         format!("{} @{:.2}s", short(c.outcome), c.simulated)
                     } else {
@@ -368,7 +401,7 @@ impl Report {
         let mut rows = vec![
             [
                 "kind",
-                "method",
+                "scheme",
                 "nx",
                 "cfl",
                 "outcome",
@@ -388,7 +421,7 @@ impl Report {
         for c in &self.cells {
             rows.push(vec![
                 format!("{:?}", c.kind).to_lowercase(),
-                c.method.name().into(),
+                c.scheme.name(),
                 c.nx.to_string(),
                 c.cfl.to_string(),
                 c.outcome.name().into(),
@@ -426,12 +459,12 @@ pub fn map(report: &Report, path: &Path) -> Result<(), crate::output::WriteError
         if c.outcome.is_failure() { format!("t={:.2} s", c.simulated) } else { format!("{:.2}", c.min_spacing) }
     };
     let mut grids: Vec<Grid> = plan
-        .methods
+        .schemes
         .iter()
-        .map(|&method| Grid {
+        .map(|&scheme| Grid {
             title: format!(
                 "{}: {} s of free sloshing (cell: min pair distance/Δx, or failure time)",
-                method.name(),
+                scheme.name(),
                 plan.duration
             ),
             column_label: "CFL".into(),
@@ -445,7 +478,7 @@ pub fn map(report: &Report, path: &Path) -> Result<(), crate::output::WriteError
                     report
                         .cells
                         .iter()
-                        .filter(|c| c.kind == Kind::Map && c.method == method && c.nx == nx)
+                        .filter(|c| c.kind == Kind::Map && c.scheme == scheme && c.nx == nx)
                         .map(|c| (index(c.outcome), text(c)))
                         .collect()
                 })
@@ -456,18 +489,18 @@ pub fn map(report: &Report, path: &Path) -> Result<(), crate::output::WriteError
     grids.push(Grid {
         title: "long free sloshing and violent case".into(),
         column_label: "run".into(),
-        row_label: "method".into(),
+        row_label: "scheme".into(),
         columns: vec![
             format!("long {} s, nx={}", plan.long.1, plan.long.0),
             format!("violent, nx={}", plan.violent_nx),
         ],
-        rows: plan.methods.iter().map(|m| m.name().to_string()).collect(),
+        rows: plan.schemes.iter().map(|s| s.name()).collect(),
         cells: plan
-            .methods
+            .schemes
             .iter()
-            .map(|&m| {
-                let long = extra(Kind::Long).find(|c| c.method == m);
-                let violent = extra(Kind::Violent).find(|c| c.method == m);
+            .map(|&s| {
+                let long = extra(Kind::Long).find(|c| c.scheme == s);
+                let violent = extra(Kind::Violent).find(|c| c.scheme == s);
                 [
                     long.map(|c| (c, format!("ΔE/E={:+.2}", c.energy_drift.unwrap_or(0.0)))),
                     violent.map(|c| (c, format!("escaped {}", c.escaped))),
