@@ -1,10 +1,11 @@
 //! Method `auto`: model no more than the scene needs. The cheap linear model is chosen when its
-//! predicted error is below the tolerance; otherwise the `delta` SPH scheme, at the coarsest
-//! resolution whose measured error is below it.
+//! predicted error is below the tolerance; otherwise the cheapest `delta` SPH configuration —
+//! resolution nx and smoothing length h/Δx — whose measured error is below it.
 //!
 //! The error is the one `slosh bench accuracy`'s record case measures — the normalised RMS error of
 //! the left-wall elevation and the net horizontal force over the whole KOBE/SHI000 record (H = 2 m),
-//! the larger of the two — so that both sides of the choice are on one scale.
+//! the larger of the two, against delta at nx = 120, h = 2.5Δx — so that both sides of the choice
+//! are on one scale.
 //!
 //! The rule:
 //! 1. The wave amplitude A at the walls comes from the linear model itself (the CLI runs it over the
@@ -15,27 +16,46 @@
 //!    (Dean & Dalrymple, *Water Wave Mechanics*, §11.5), which sets how the error scales with the
 //!    steepness, times [`LINEAR_RECORD_FACTOR`], which puts it on the record's scale. If the
 //!    prediction is ≤ tolerance: `linear`.
-//! 4. Else `delta` with adaptive Δt (at [`Method::working_cfl`]) at the smallest nx of [`DELTA_ERRORS`]
-//!    whose error is ≤ tolerance (the finest if none is), and at least nx = 60 when the roof is hit.
+//! 4. Else `delta` with adaptive Δt (at [`Method::working_cfl`]) in the first of
+//!    [`DELTA_CANDIDATES`] (cheapest first) whose error is ≤ tolerance (the most accurate if none
+//!    is), and at least nx = 60 when the roof is hit.
 
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
 /// Linear theory's record error over its Stokes ε: on the KOBE record at H = 2 m, A = 0.479 m gives
-/// ε = 0.141, and linear theory's measured error there is 0.475 (η_left; F_x 0.443). One record, one
+/// ε = 0.141, and linear theory's measured error there is 0.665 (η_left; F_x 0.562). One record, one
 /// fill: the factor holds for records of that length and kind, and the rule says so in the README.
-pub const LINEAR_RECORD_FACTOR: f64 = 3.4;
+pub const LINEAR_RECORD_FACTOR: f64 = 4.71;
 
-/// Error of the `delta` scheme (CFL 1) by resolution, e_n = C/n with C = 8.06: the record case
-/// measures nx = 30 and 60 against nx = 120 at 27.5 % and 15.4 % (η_left; F_x 19.7 % and 10.5 %),
-/// which is first-order convergence once the reference's own error C/120 is added in quadrature
-/// (√((C/n)² + (C/120)²) gives 27.7 % and 15.0 %); nx = 120's entry is that own error. A model of
-/// one parameter fitted to two figures, assuming the run's and the reference's errors uncorrelated
-/// (errors of one sign would give a ratio of 3, not the measured 1.79): nx = 120's is extrapolated.
-///
-/// Known to be optimistic: that reference is an h = 1.5Δx run and shares the scheme's period error
-/// (−0.8 to −0.93 % at nx = 30 to 120); against nx = 120 at h = 2.5Δx, nx = 60 and 120 measure 37 % and 31 %
-/// (README, *Accuracy*). To be rebuilt on that reference, with h/Δx among the choices.
-pub const DELTA_ERRORS: [(usize, f64); 3] = [(30, 0.269), (60, 0.134), (120, 0.067)];
+/// A `delta` configuration that `auto` can choose (adaptive Δt at CFL 1), with what the record case
+/// measured for it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// Particles along the tank length.
+    pub nx: usize,
+    /// Smoothing length over particle spacing, h/Δx (the scene's `delta.smoothing_ratio`).
+    pub smoothing_ratio: f64,
+    /// Record error: the larger NRMS error of η_left and F_x against the reference.
+    pub error: f64,
+    /// CPU seconds per simulated second on one thread (the record case's run).
+    pub cost: f64,
+}
+
+/// The Pareto front of the record case's delta runs at CFL 1 (docs/accuracy.csv; a test checks
+/// it), cheapest first: each entry is more accurate than every cheaper configuration measured.
+/// h = 2Δx at nx = 30 beats h = 1.5Δx at nx = 60 (0.343 against 0.360) at a sixth of its cost.
+/// The last is the reference itself, nx = 120 at h = 2.5Δx, whose own error is extrapolated from
+/// its family: h = 2.5Δx at nx = 30 and 60 measure 0.399 and 0.219 in η_left, which is e = C/nx
+/// with C = 11.6 and 11.7 once the reference's own C/120 is added in quadrature; C/120 = 0.097
+/// (F_x: 0.04–0.07). The errors of the others are as measured against the reference, which
+/// overstates them by its own error if the two are independent (√(0.169² − 0.097²) = 0.138 for
+/// h = 2Δx at nx = 60).
+pub const DELTA_CANDIDATES: [Candidate; 4] = [
+    Candidate { nx: 30, smoothing_ratio: 1.5, error: 0.429, cost: 0.218 },
+    Candidate { nx: 30, smoothing_ratio: 2.0, error: 0.343, cost: 0.274 },
+    Candidate { nx: 60, smoothing_ratio: 2.0, error: 0.169, cost: 2.08 },
+    Candidate { nx: 120, smoothing_ratio: 2.5, error: 0.097, cost: 18.8 },
+];
 
 /// Coarsest resolution used when the liquid hits the roof.
 const ROOF_NX: usize = 60;
@@ -44,8 +64,8 @@ const ROOF_NX: usize = 60;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Choice {
     pub method: Method,
-    /// SPH particles along the length (unused for `linear`).
-    pub nx: usize,
+    /// The delta configuration (None for `linear`).
+    pub candidate: Option<Candidate>,
     /// Predicted relative error of linear theory.
     pub linear_error: f64,
     pub reason: String,
@@ -71,27 +91,28 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
     if !roof && linear_error <= tolerance {
         return Choice {
             method: Method::Linear,
-            nx: scene.sph.nx,
+            candidate: None,
             linear_error,
             reason: format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} ≤ tolerance {tolerance:.2e}"),
         };
     }
     let min_nx = if roof { ROOF_NX } else { 0 };
-    let (nx, err) = DELTA_ERRORS
+    let candidate = DELTA_CANDIDATES
         .iter()
         .copied()
-        .find(|&(nx, e)| nx >= min_nx && e <= tolerance)
-        .unwrap_or(DELTA_ERRORS[DELTA_ERRORS.len() - 1]);
+        .find(|c| c.nx >= min_nx && c.error <= tolerance)
+        .unwrap_or(DELTA_CANDIDATES[DELTA_CANDIDATES.len() - 1]);
     let why = if roof {
         format!("amplitude {amplitude:.3} m reaches the roof (freeboard {freeboard:.3} m)")
     } else {
         format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} > tolerance {tolerance:.2e}")
     };
+    let Candidate { nx, smoothing_ratio, error, .. } = candidate;
     Choice {
         method: Method::Delta,
-        nx,
+        candidate: Some(candidate),
         linear_error,
-        reason: format!("{why}; delta at nx = {nx} (measured error {err:.1e})"),
+        reason: format!("{why}; delta at nx = {nx}, h = {smoothing_ratio}Δx (measured error {error:.1e})"),
     }
 }
 
@@ -103,10 +124,11 @@ pub fn resolve(scene: &Scene, amplitude: f64, tolerance: f64) -> (Scene, Option<
     let choice = choose(scene, amplitude, tolerance);
     let mut s = scene.clone();
     s.method = choice.method;
-    if choice.method == Method::Delta {
-        s.sph.nx = choice.nx;
+    if let Some(c) = choice.candidate {
+        s.sph.nx = c.nx;
         s.sph.time_step = TimeStepPolicy::Adaptive;
         s.sph.cfl = Method::Delta.working_cfl();
+        s.delta.smoothing_ratio = c.smoothing_ratio;
     }
     (s, Some(choice))
 }
@@ -141,11 +163,69 @@ mod tests {
         assert_eq!(choose(&s, 0.01, 0.05).method, Method::Linear);
         let c = choose(&s, 0.5, 0.05);
         assert_eq!(c.method, Method::Delta, "{c:?}");
-        // A wave up to the roof needs SPH whatever the tolerance, at least nx = 60.
+        // A wave up to the roof needs SPH whatever the tolerance: the cheapest candidate at nx ≥ 60.
         let c = choose(&s, 1.2, 0.9);
-        assert_eq!((c.method, c.nx), (Method::Delta, 60), "{c:?}");
-        // A tight tolerance asks for the finest resolution.
-        assert_eq!(choose(&s, 0.5, 1e-4).nx, 120);
+        let roof = DELTA_CANDIDATES.iter().find(|c| c.nx >= ROOF_NX).copied();
+        assert_eq!((c.method, c.candidate), (Method::Delta, roof), "{c:?}");
+        assert!(DELTA_CANDIDATES[0].nx < ROOF_NX, "the roof rule is not exercised");
+        // A tight tolerance asks for the most accurate candidate, the reference.
+        assert_eq!(choose(&s, 0.5, 1e-4).candidate, DELTA_CANDIDATES.last().copied());
+    }
+
+    /// `DELTA_CANDIDATES` are the Pareto front of the chart's record panel (docs/accuracy.csv) and
+    /// end with its reference, and linear theory's measured record error is its predicted one at
+    /// KOBE's amplitude: `auto` and the chart cannot drift apart.
+    #[test]
+    fn candidates_are_the_record_panel_pareto_front() {
+        use crate::accuracy::{Plan, read_csv};
+        use crate::scene::Integrator;
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let rows = read_csv(&root.join("docs/accuracy.csv")).unwrap();
+        let record = |what: &'static str| {
+            rows.iter().filter(move |m| m.case.name.starts_with("KOBE_SHI000") && m.case.name.ends_with(what))
+        };
+        let error = |m: &crate::accuracy::Measurement| {
+            let force = record("F_x").find(|f| f.config == m.config).expect("an F_x row for each η_left row");
+            m.error.max(force.error)
+        };
+        let mut measured: Vec<Candidate> = record("η_left")
+            .filter(|m| {
+                let c = m.config;
+                c.method == Method::Delta
+                    && c.integrator == Integrator::SymplecticEuler
+                    && c.time_step == TimeStepPolicy::Adaptive
+                    && c.cfl == Method::Delta.working_cfl()
+            })
+            .map(|m| Candidate {
+                nx: m.config.nx,
+                smoothing_ratio: m.config.smoothing_ratio,
+                error: error(m),
+                cost: m.cpu / m.simulated,
+            })
+            .collect();
+        measured.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        let mut front: Vec<Candidate> = Vec::new();
+        for c in measured {
+            if front.last().is_none_or(|f| c.error < f.error) {
+                front.push(c);
+            }
+        }
+        let (reference, listed) = DELTA_CANDIDATES.split_last().unwrap();
+        let near = |a: f64, b: f64, tol: f64| (a / b - 1.0).abs() < tol;
+        assert_eq!(listed.len(), front.len(), "{front:?}");
+        for (l, f) in listed.iter().zip(&front) {
+            assert_eq!((l.nx, l.smoothing_ratio), (f.nx, f.smoothing_ratio), "{front:?}");
+            assert!(near(l.error, f.error, 0.005) && near(l.cost, f.cost, 0.01), "{l:?} against {f:?}");
+        }
+        let r = Plan::full().record_reference;
+        assert_eq!((reference.nx, reference.smoothing_ratio), (r.nx, r.smoothing_ratio));
+        assert!(reference.error < front.last().unwrap().error && reference.cost > front.last().unwrap().cost);
+        // Linear theory: the factor of rule 3 is its measured error over ε at KOBE's amplitude.
+        let linear = record("η_left").find(|m| m.config.method == Method::Linear).unwrap();
+        let kobe = crate::records::read(&root.join("records/KOBE_SHI000.csv"), None).unwrap();
+        let s = scene(2.0);
+        let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
+        assert!(near(linear_error(&s, a), error(linear), 0.01), "{} against {}", linear_error(&s, a), error(linear));
     }
 
     /// The predicted error grows linearly with amplitude and more in shallow liquid.
@@ -169,13 +249,14 @@ mod tests {
         let a = linear_peak(&s, &|t| weak.at(t), weak.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);
         assert_eq!(resolved.method, Method::Linear, "{choice:?}");
-        // The record itself: linear theory's predicted error (0.48) is its measured one, above 0.2;
-        // delta at nx = 60 (0.134) is the coarsest within it.
+        // The record itself: linear theory's predicted error (0.665) is its measured one, above 0.2;
+        // delta at nx = 60, h = 2Δx (0.169) is the cheapest within it.
         let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.2);
-        assert_eq!((resolved.method, resolved.sph.nx), (Method::Delta, 60), "{choice:?}");
+        let picked = (resolved.method, resolved.sph.nx, resolved.delta.smoothing_ratio);
+        assert_eq!(picked, (Method::Delta, 60, 2.0), "{choice:?}");
         let choice = choice.unwrap();
-        assert!((0.45..0.50).contains(&choice.linear_error) && !choice.reason.contains("roof"), "{choice:?}");
+        assert!((0.64..0.69).contains(&choice.linear_error) && !choice.reason.contains("roof"), "{choice:?}");
         let violent = kobe.scaled(3.0);
         let a = linear_peak(&s, &|t| violent.at(t), violent.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);

@@ -220,10 +220,11 @@ pub enum CaseKind {
 impl Plan {
     /// Linear; seed at nx = 30 (the paper's fixed Δt and CFL 0.3) and 60 (CFL 0.3: seed is stable
     /// only to CFL 0.5); delta (symplectic Euler) at nx = 30 and 60, CFL 0.3 and 1, and 1.5 at 60;
-    /// delta with the midpoint integrator at nx = 60, CFL 1; delta with h = 2Δx at nx = 30 and 60,
-    /// CFL 1 (half the period error: README, *Accuracy*); the whole KOBE record against delta at
-    /// nx = 120, CFL 1, so that nx = 30, 60 and 120 show its convergence; about 80 CPU minutes (AMD EPYC,
-    /// two benchmark processes side by side).
+    /// delta with the midpoint integrator at nx = 60, CFL 1; delta with h = 2Δx and 2.5Δx at nx = 30
+    /// and 60, CFL 1 (the period error falls with h/Δx: README, *Accuracy*). The whole KOBE record
+    /// is run against delta at nx = 120, h = 2.5Δx, CFL 1, so that its nx = 30 and 60 runs show its
+    /// convergence, and delta at nx = 120, h = 1.5Δx is run beside them to show that the default
+    /// h/Δx does not converge to it. About 105 CPU minutes (AMD EPYC; the record case alone 40).
     /// Seed at nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
@@ -241,6 +242,8 @@ impl Plan {
             Config::sph(Delta, 60, Adaptive).at_cfl(1.0).with(Integrator::Midpoint),
             Config::sph(Delta, 30, Adaptive).at_cfl(1.0).smoothed(2.0),
             Config::sph(Delta, 60, Adaptive).at_cfl(1.0).smoothed(2.0),
+            Config::sph(Delta, 30, Adaptive).at_cfl(1.0).smoothed(2.5),
+            Config::sph(Delta, 60, Adaptive).at_cfl(1.0).smoothed(2.5),
         ];
         Plan {
             configs,
@@ -250,8 +253,8 @@ impl Plan {
             harmonic_ramp: 15.0,
             harmonic_window: 25.0,
             record_window: None,
-            record_reference: Config::sph(Delta, 120, Adaptive).at_cfl(1.0),
-            record_extra: Vec::new(),
+            record_reference: Config::sph(Delta, 120, Adaptive).at_cfl(1.0).smoothed(2.5),
+            record_extra: vec![Config::sph(Delta, 120, Adaptive).at_cfl(1.0)],
             dam_break_nx: vec![30, 60, 120],
             rest_nx: 20,
             rest_duration: 20.0,

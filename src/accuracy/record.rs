@@ -1,7 +1,8 @@
 //! An earthquake record, KOBE/SHI000 in `slosh bench accuracy`, at H = 2 m: the left-wall elevation
 //! and the net horizontal force histories against a reference run, the best scheme (delta) at the
-//! finest affordable resolution (nx = 120 in the full plan; the same scheme at nx = 30 and 60 among
-//! the runs shows how far it is from converged). The whole record is run, from rest (the quick plan
+//! finest affordable resolution (nx = 120 at h = 2.5Δx in the full plan, the setting whose period
+//! error is smallest; the same setting at nx = 30 and 60 among the runs shows how far it is from
+//! converged). The whole record is run, from rest (the quick plan
 //! runs a window of it, from rest at its start). Figures: the normalised RMS error
 //! √(Σ(x − x_ref)²/Σx_ref²) of each history, and the relative error of its peak,
 //! (max|x| − max|x_ref|)/max|x_ref|.

@@ -186,7 +186,7 @@ it): an invalid scene is fmi2Error, with the field, the value and the allowed ra
 are the scene file's field paths.</li>
 <li>Method <code>auto</code> chooses the linear model when its predicted error for waves of
 <code>auto.expected_amplitude</code> is below the tolerance (the one of fmi2SetupExperiment if defined, else
-<code>auto.tolerance</code>), else the delta SPH scheme at a sufficient resolution; the output
+<code>auto.tolerance</code>), else the delta SPH scheme at the cheapest measured resolution and h/Δx within it; the output
 <code>particles</code> is 0 when it chose the linear model.</li>
 <li>With <code>vtk.folder</code> set (SPH methods), particle snapshots for ParaView are written there at the
 start and at the first communication point at or after every <code>vtk.interval</code>, with
@@ -402,19 +402,25 @@ mod tests {
         let (t, mut v) = start_values();
         set(&t, &mut v, "method", Value::Integer(item(&Method::Auto)));
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(0.02));
-        let kind = |v: &[Value], tolerance| match TankFmu::initialize(
-            Values { table: &t, slots: v },
-            Experiment { start_time: 0.0, tolerance },
-        )
-        .unwrap()
-        .model
-        {
-            Model::Linear(_) => "linear",
-            Model::Sph(_) => "sph",
+        let model = |v: &[Value], tolerance| {
+            TankFmu::initialize(Values { table: &t, slots: v }, Experiment { start_time: 0.0, tolerance })
+                .unwrap()
+                .model
         };
-        assert_eq!(kind(&v, None), "linear");
-        assert_eq!(kind(&v, Some(1e-4)), "sph", "a tight experiment tolerance asks for SPH");
+        // The SPH model's resolution and h/Δx, as `auto` chose them.
+        let sph = |m: Model| match m {
+            Model::Linear(_) => None,
+            Model::Sph(s) => Some((s.scene().sph.nx, s.scene().delta.smoothing_ratio)),
+        };
+        let chosen = |amplitude, tolerance| {
+            crate::auto::choose(&Scene::default(), amplitude, tolerance).candidate.map(|c| (c.nx, c.smoothing_ratio))
+        };
+        assert_eq!(sph(model(&v, None)), None, "linear");
+        let tight = sph(model(&v, Some(1e-4)));
+        assert!(tight.is_some(), "a tight experiment tolerance asks for SPH");
+        assert_eq!(tight, chosen(0.02, 1e-4));
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(1.5));
-        assert_eq!(kind(&v, None), "sph", "waves up to the roof need SPH");
+        let roof = sph(model(&v, None));
+        assert_eq!(roof, chosen(1.5, Scene::default().auto.tolerance), "waves up to the roof need SPH");
     }
 }
