@@ -18,7 +18,9 @@
 //!    prediction is ≤ tolerance: `linear`.
 //! 4. Else `delta` with adaptive Δt (at [`Method::working_cfl`]) in the first of
 //!    [`DELTA_CANDIDATES`] (cheapest first) whose error is ≤ tolerance (the most accurate if none
-//!    is), and at least nx = 60 when the roof is hit.
+//!    is), and at least nx = 60 when the roof is hit. `auto` sets nx, h/Δx and the time step; the
+//!    scene's other settings (stiffness, diffusion, integrator) stay the user's, and the table's
+//!    errors hold for the defaults it was measured with (k = 200, symplectic Euler).
 
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
@@ -35,9 +37,11 @@ pub struct Candidate {
     pub nx: usize,
     /// Smoothing length over particle spacing, h/Δx (the scene's `delta.smoothing_ratio`).
     pub smoothing_ratio: f64,
-    /// Record error: the larger NRMS error of η_left and F_x against the reference.
+    /// Record error: the larger NRMS error of η_left and F_x against the reference (for the
+    /// reference itself, its own error as extrapolated).
     pub error: f64,
-    /// CPU seconds per simulated second on one thread (the record case's run).
+    /// CPU seconds per simulated second on one thread (the record case's run, with two benchmark
+    /// processes sharing the machine: 1.5–2× an idle machine's figure).
     pub cost: f64,
 }
 
@@ -112,7 +116,7 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
         method: Method::Delta,
         candidate: Some(candidate),
         linear_error,
-        reason: format!("{why}; delta at nx = {nx}, h = {smoothing_ratio}Δx (measured error {error:.1e})"),
+        reason: format!("{why}; delta at nx = {nx}, h = {smoothing_ratio}Δx (record error {error:.1e})"),
     }
 }
 
@@ -163,11 +167,12 @@ mod tests {
         assert_eq!(choose(&s, 0.01, 0.05).method, Method::Linear);
         let c = choose(&s, 0.5, 0.05);
         assert_eq!(c.method, Method::Delta, "{c:?}");
-        // A wave up to the roof needs SPH whatever the tolerance: the cheapest candidate at nx ≥ 60.
+        // A wave up to the roof needs SPH whatever the tolerance, at nx ≥ 60: h = 2Δx at nx = 60,
+        // though nx = 30 would meet the tolerance.
         let c = choose(&s, 1.2, 0.9);
-        let roof = DELTA_CANDIDATES.iter().find(|c| c.nx >= ROOF_NX).copied();
-        assert_eq!((c.method, c.candidate), (Method::Delta, roof), "{c:?}");
-        assert!(DELTA_CANDIDATES[0].nx < ROOF_NX, "the roof rule is not exercised");
+        let picked = c.candidate.map(|c| (c.nx, c.smoothing_ratio));
+        assert_eq!((c.method, picked), (Method::Delta, Some((60, 2.0))), "{c:?}");
+        assert_eq!(choose(&s, 0.5, 0.5).candidate, Some(DELTA_CANDIDATES[0]));
         // A tight tolerance asks for the most accurate candidate, the reference.
         assert_eq!(choose(&s, 0.5, 1e-4).candidate, DELTA_CANDIDATES.last().copied());
     }
@@ -188,6 +193,7 @@ mod tests {
             let force = record("F_x").find(|f| f.config == m.config).expect("an F_x row for each η_left row");
             m.error.max(force.error)
         };
+        assert!(rows.iter().all(|m| m.is_ok() && m.error.is_finite()), "every run of the chart succeeded");
         let mut measured: Vec<Candidate> = record("η_left")
             .filter(|m| {
                 let c = m.config;

@@ -140,8 +140,8 @@ pub struct SphSettings {
     pub time_step: TimeStepPolicy,
     /// Fixed time step [s] (the paper: 1.25·10⁻⁴ s).
     pub dt: f64,
-    /// Courant number of the adaptive policy, against the particle spacing at the method's default
-    /// h/Δx: Δt = cfl · min(ℓ / (c0 + |u|max), √(ℓ / |a|max), ℓ²/ν), ℓ = [`Scene::step_length`].
+    /// Courant number of the adaptive policy: Δt = cfl · min(ℓ / (c0 + |u|max), √(ℓ / |a|max), ℓ²/ν),
+    /// ℓ = [`Scene::step_length`] (Δx, or for delta Δx · (h/Δx) / 1.5).
     /// Measured limits (docs/stability.svg): seed stable to 0.5, delta (symplectic Euler) to 2;
     /// the default 0.3 suits both.
     pub cfl: f64,
@@ -489,17 +489,17 @@ impl Scene {
         self.tank.length / self.sph.nx as f64
     }
 
-    /// The length ℓ [m] the adaptive time step is measured against: Δx times the SPH method's h/Δx
-    /// over its default (seed 4, delta 1.5), so exactly Δx at the defaults. The stable step of SPH
-    /// scales with the smoothing length h (Monaghan 1992, the CFL and force conditions): measured
-    /// for delta at h = 2.5Δx, nx = 30, the step 1.67× longer leaves the decay period and harmonic
-    /// figures within 0.1 % of their values and halves the CPU time.
+    /// The length ℓ [m] the adaptive time step is measured against. For delta, Δx times its h/Δx
+    /// over the default 1.5 (so exactly Δx at the default): the stable step of SPH scales with the
+    /// smoothing length h (Monaghan 1992, the CFL and force conditions); measured at h = 2.5Δx,
+    /// nx = 30, the step 1.67× longer leaves the decay period (0.519 % error either way) and the
+    /// harmonic amplitudes (within 0.1 percentage point) as they were, in half the CPU time. The
+    /// other methods keep Δx: seed's limits were measured at its h = 4Δx only.
     pub fn step_length(&self) -> f64 {
-        let (ratio, default) = match self.method {
-            Method::Delta => (self.delta.smoothing_ratio, DeltaSettings::default().smoothing_ratio),
-            _ => (self.seed.smoothing_ratio, SeedSettings::default().smoothing_ratio),
-        };
-        self.dx() * (ratio / default)
+        match self.method {
+            Method::Delta => self.dx() * (self.delta.smoothing_ratio / DeltaSettings::default().smoothing_ratio),
+            Method::Seed | Method::Linear | Method::Auto => self.dx(),
+        }
     }
 
     /// Particle rows in the fill depth, Ny = round(H / Δx) (the paper's rule).
@@ -536,8 +536,10 @@ mod tests {
         let mut s = Scene { method: Method::Delta, ..Scene::default() };
         s.delta.smoothing_ratio = 2.5;
         assert!((s.step_length() / s.dx() - 2.5 / 1.5).abs() < 1e-15);
-        s.seed.smoothing_ratio = 2.0; // seed's ratio does not touch delta's step
+        s.seed.smoothing_ratio = 2.0; // seed's ratio does not touch delta's step, nor seed's
         assert!((s.step_length() / s.dx() - 2.5 / 1.5).abs() < 1e-15);
+        s.method = Method::Seed;
+        assert_eq!(s.step_length(), s.dx());
     }
 
     #[test]

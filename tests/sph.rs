@@ -270,8 +270,7 @@ fn delta_integrators_agree_on_free_sloshing() {
 /// a step that much shorter gives (measured at nx = 30 over 20 s: period error 0.519 % either way).
 #[test]
 fn a_wider_kernel_takes_proportionally_longer_steps_to_the_same_answer() {
-    let mut scene = delta(20, 2.0);
-    scene.sph.cfl = 1.0;
+    let scene = delta(20, 2.0);
     let history = |ratio: f64, cfl: f64| {
         let mut s = scene.clone();
         s.delta.smoothing_ratio = ratio;

@@ -21,8 +21,8 @@ const FILL: f64 = 2.0;
 /// Below this smallest pair distance over Δx the particles count as clumped.
 pub const CLUMPED: f64 = 0.3;
 
-/// A scheme of the map: an SPH method, and for delta its smoothing length h/Δx (the choices of
-/// method `auto` include h = 2.5Δx, so the map covers it too).
+/// A scheme of the map: an SPH method, and for delta its smoothing length h/Δx (method `auto`
+/// chooses h = 2Δx and 2.5Δx as well as the default, so the map covers them too).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Scheme {
     pub method: Method,
@@ -55,7 +55,8 @@ impl Scheme {
 #[derive(Clone, Debug)]
 pub struct Plan {
     pub schemes: Vec<Scheme>,
-    /// CFL numbers (against Δx, see [`crate::scene::SphSettings::cfl`]) and resolutions of the map.
+    /// CFL numbers (against `Scene::step_length`, see [`crate::scene::SphSettings::cfl`]) and
+    /// resolutions of the map.
     pub cfls: Vec<f64>,
     pub nxs: Vec<usize>,
     /// Simulated time of each map run [s].
@@ -71,16 +72,17 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Seed, delta and delta at h = 2.5Δx; CFL 0.2 … 3 × nx = 20, 30, 60, 1 s each (half a
+    /// Seed, delta, and delta at h = 2Δx and 2.5Δx; CFL 0.2 … 3 × nx = 20, 30, 60, 1 s each (half a
     /// sloshing period: an instability of the scheme shows within a few hundred steps); 300 s
     /// (150 periods) of free sloshing at nx = 20; the violent case over the first 5 s of
     /// NORTHR/RRS228 (its strong motion, up to 0.83 g × 1.5) at nx = 30; the last two at each
-    /// scheme's working CFL number. About 4.5 CPU minutes.
+    /// scheme's working CFL number. About 5 CPU minutes.
     pub fn full() -> Plan {
         Plan {
             schemes: vec![
                 Scheme::new(Method::Seed),
                 Scheme::new(Method::Delta),
+                Scheme::new(Method::Delta).smoothed(2.0),
                 Scheme::new(Method::Delta).smoothed(2.5),
             ],
             cfls: vec![0.2, 0.3, 0.5, 0.8, 1.2, 1.5, 2.0, 3.0],
@@ -94,7 +96,7 @@ impl Plan {
         }
     }
 
-    /// A second or so of CPU: two CFL numbers at nx = 20, short runs.
+    /// A few CPU seconds: two CFL numbers at nx = 20, short runs.
     pub fn quick() -> Plan {
         Plan {
             cfls: vec![0.3, 2.0],
@@ -227,11 +229,6 @@ impl Cell {
     }
 }
 
-/// The scene of a run of `scheme` at `nx` and CFL `cfl` (adaptive Δt) at still-water depth `fill` [m].
-fn scene(scheme: Scheme, nx: usize, cfl: f64, fill: f64) -> Scene {
-    scheme.config(nx, cfl).scene(fill)
-}
-
 /// The first sloshing mode, a = [`AMPLITUDE`], at rest in `scene`. Scene validation refuses
 /// CFL numbers above 2 (no user should run there); the map runs them on purpose, to find where the
 /// schemes break, so everything else of the scene is validated and the CFL only for being > 0.
@@ -246,15 +243,18 @@ fn free_sloshing(scene: &Scene) -> Result<Model, crate::Error> {
 
 /// A free-sloshing map cell: the first mode at H = 2 m for `duration` [s].
 pub fn cell(scheme: Scheme, nx: usize, cfl: f64, duration: f64) -> Result<Cell, crate::Error> {
-    let scene = scene(scheme, nx, cfl, FILL);
-    let run = simulate(free_sloshing(&scene)?, duration, 0.01, &|_| 0.0, &mut |_| ());
+    let scene = scheme.config(nx, cfl).scene(FILL);
+    // One output, at the end: the solver fits equal steps into each output interval, and with
+    // intervals of 0.01 s a coarse cell would run well below its CFL number (nx = 20 at h = 2.5Δx,
+    // CFL 2: 1.25).
+    let run = simulate(free_sloshing(&scene)?, duration, duration, &|_| 0.0, &mut |_| ());
     Ok(classify(Kind::Map, scheme, nx, cfl, &scene, run))
 }
 
 /// The long free-sloshing run of `scheme` at its working CFL number.
 pub fn long(scheme: Scheme, nx: usize, duration: f64) -> Result<Cell, crate::Error> {
     let cfl = scheme.method.working_cfl();
-    let scene = scene(scheme, nx, cfl, FILL);
+    let scene = scheme.config(nx, cfl).scene(FILL);
     let run = simulate(free_sloshing(&scene)?, duration, 0.01, &|_| 0.0, &mut |_| ());
     let period = crate::linear::LinearModel::periods(&Scene { method: Method::Linear, ..scene.clone() })[0];
     let last = run.outputs.iter().filter(|o| o.time >= run.simulated - period);
@@ -269,7 +269,7 @@ pub fn long(scheme: Scheme, nx: usize, duration: f64) -> Result<Cell, crate::Err
 pub fn violent(scheme: Scheme, plan: &Plan, record: &Record) -> Result<Cell, crate::Error> {
     let cfl = scheme.method.working_cfl();
     let fill = plan.violent_fill * Scene::default().tank.height;
-    let scene = scene(scheme, plan.violent_nx, cfl, fill);
+    let scene = scheme.config(plan.violent_nx, cfl).scene(fill);
     let (start, end) = plan.violent_window;
     let a_x = |t: f64| plan.violent_scale * record.at(t + start);
     let mut roof = (false, 0.0f64);

@@ -407,20 +407,14 @@ mod tests {
                 .unwrap()
                 .model
         };
-        // The SPH model's resolution and h/Δx, as `auto` chose them.
+        // The SPH model's resolution and h/Δx, as `auto` chose them (see `auto::DELTA_CANDIDATES`).
         let sph = |m: Model| match m {
             Model::Linear(_) => None,
             Model::Sph(s) => Some((s.scene().sph.nx, s.scene().delta.smoothing_ratio)),
         };
-        let chosen = |amplitude, tolerance| {
-            crate::auto::choose(&Scene::default(), amplitude, tolerance).candidate.map(|c| (c.nx, c.smoothing_ratio))
-        };
         assert_eq!(sph(model(&v, None)), None, "linear");
-        let tight = sph(model(&v, Some(1e-4)));
-        assert!(tight.is_some(), "a tight experiment tolerance asks for SPH");
-        assert_eq!(tight, chosen(0.02, 1e-4));
+        assert_eq!(sph(model(&v, Some(1e-4))), Some((120, 2.5)), "a tight experiment tolerance asks for SPH");
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(1.5));
-        let roof = sph(model(&v, None));
-        assert_eq!(roof, chosen(1.5, Scene::default().auto.tolerance), "waves up to the roof need SPH");
+        assert_eq!(sph(model(&v, Some(0.5))), Some((60, 2.0)), "waves up to the roof need SPH at nx ≥ 60");
     }
 }
