@@ -182,7 +182,7 @@ mod tests {
     /// KOBE's amplitude: `auto` and the chart cannot drift apart.
     #[test]
     fn candidates_are_the_record_panel_pareto_front() {
-        use crate::accuracy::{Plan, read_csv};
+        use crate::accuracy::{Plan, pareto_front, read_csv};
         use crate::scene::Integrator;
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let rows = read_csv(&root.join("docs/accuracy.csv")).unwrap();
@@ -194,7 +194,7 @@ mod tests {
             m.error.max(force.error)
         };
         assert!(rows.iter().all(|m| m.is_ok() && m.error.is_finite()), "every run of the chart succeeded");
-        let mut measured: Vec<Candidate> = record("η_left")
+        let measured: Vec<Candidate> = record("η_left")
             .filter(|m| {
                 let c = m.config;
                 c.method == Method::Delta
@@ -209,13 +209,12 @@ mod tests {
                 cost: m.cpu / m.simulated,
             })
             .collect();
-        measured.sort_by(|a, b| a.cost.total_cmp(&b.cost));
-        let mut front: Vec<Candidate> = Vec::new();
-        for c in measured {
-            if front.last().is_none_or(|f| c.error < f.error) {
-                front.push(c);
-            }
-        }
+        // The chart's own front of these runs, mapped back to their configurations.
+        let points: Vec<(f64, f64)> = measured.iter().map(|c| (c.cost, c.error)).collect();
+        let front: Vec<Candidate> = pareto_front(&points)
+            .into_iter()
+            .map(|p| *measured.iter().find(|c| (c.cost, c.error) == p).expect("a point of the runs"))
+            .collect();
         let (reference, listed) = DELTA_CANDIDATES.split_last().unwrap();
         let near = |a: f64, b: f64, tol: f64| (a / b - 1.0).abs() < tol;
         assert_eq!(listed.len(), front.len(), "{front:?}");

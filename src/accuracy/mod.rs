@@ -30,7 +30,7 @@ use crate::records::Record;
 use crate::scene::{Integrator, Method, Scene, TimeStepPolicy};
 use std::path::Path;
 
-pub use chart::chart;
+pub use chart::{chart, pareto_front};
 pub use timing::{Timed, simulate};
 
 /// One way of running a model: the method, and for SPH the resolution and the time-step policy.
