@@ -207,14 +207,16 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     let two_mu = 2.0 * c.viscosity;
     let d = c.dissipation;
     let artificial = d.artificial_viscosity > 0.0;
+    // Room for the pairs of a packed lattice, each once: π R² / (2 V) per point (14 at h = 1.5Δx,
+    // 25 at 2Δx), a quarter more for disorder, so the kept lists do not regrow.
+    let per_point = nb.packed.first().map_or(0.0, |q| 1.25 * std::f64::consts::PI * r2max / (2.0 * q.volume()));
     let (rates, swept) = by_blocks(nb, |_, points, sums| {
         let first = points.start;
         let mut kept = PairBlock::default();
         if MOMENTUM_ONLY {
-            // Room for the pairs of a packed lattice (≈ 15 per point at h = 1.5 Δx): no regrowth.
             let n = points.len();
-            (kept.ends, kept.b, kept.f) =
-                (Vec::with_capacity(n), Vec::with_capacity(20 * n), Vec::with_capacity(20 * n));
+            let pairs = (per_point * n as f64).ceil() as usize;
+            (kept.ends, kept.b, kept.f) = (Vec::with_capacity(n), Vec::with_capacity(pairs), Vec::with_capacity(pairs));
         }
         let mut pairs = 0u64;
         for a in points {
