@@ -16,9 +16,9 @@
 //!    (Dean & Dalrymple, *Water Wave Mechanics*, §11.5), which sets how the error scales with the
 //!    steepness, times [`LINEAR_RECORD_FACTOR`], which puts it on the record's scale. If the
 //!    prediction is ≤ tolerance: `linear`.
-//! 4. Else `delta` with adaptive Δt (at [`Method::working_cfl`]) in the first of
-//!    [`DELTA_CANDIDATES`] (cheapest first) whose error is ≤ tolerance (the most accurate if none
-//!    is), and at least nx = 60 when the roof is hit. `auto` sets nx, h/Δx and the time step; the
+//! 4. Else `delta` with adaptive Δt in the first of [`DELTA_CANDIDATES`] (cheapest first) whose
+//!    error is ≤ tolerance (the most accurate if none is), and at least nx = 60 when the roof is
+//!    hit. `auto` sets nx, h/Δx and the time step (adaptive, the candidate's CFL number); the
 //!    scene's other settings (stiffness, diffusion, integrator) stay the user's, and the table's
 //!    errors hold for the defaults it was measured with (k = 200, symplectic Euler).
 
@@ -29,7 +29,7 @@ use crate::scene::{Method, Scene, TimeStepPolicy};
 /// fill: the factor holds for records of that length and kind, and the rule says so in the README.
 pub const LINEAR_RECORD_FACTOR: f64 = 4.71;
 
-/// A `delta` configuration that `auto` can choose (adaptive Δt at CFL 1), with what the record case
+/// A `delta` configuration that `auto` can choose (adaptive Δt), with what the record case
 /// measured for it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Candidate {
@@ -37,6 +37,8 @@ pub struct Candidate {
     pub nx: usize,
     /// Smoothing length over particle spacing, h/Δx (the scene's `delta.smoothing_ratio`).
     pub smoothing_ratio: f64,
+    /// CFL number of the adaptive step (the scene's `sph.cfl`).
+    pub cfl: f64,
     /// Record error: the larger NRMS error of η_left and F_x against the reference (for the
     /// reference itself, its own error as extrapolated).
     pub error: f64,
@@ -45,20 +47,20 @@ pub struct Candidate {
     pub cost: f64,
 }
 
-/// The Pareto front of the record case's delta runs at CFL 1 (docs/accuracy.csv; a test checks
-/// it), cheapest first: each entry is more accurate than every cheaper configuration measured.
-/// h = 2Δx at nx = 30 beats h = 1.5Δx at nx = 60 (0.343 against 0.360) at a sixth of its cost.
-/// The last is the reference itself, nx = 120 at h = 2.5Δx, whose own error is extrapolated from
-/// its family: h = 2.5Δx at nx = 30 and 60 measure 0.399 and 0.219 in η_left, which is e = C/nx
-/// with C = 11.6 and 11.7 once the reference's own C/120 is added in quadrature; C/120 = 0.097
-/// (F_x: 0.04–0.07). The errors of the others are as measured against the reference, which
-/// overstates them by its own error if the two are independent (√(0.169² − 0.097²) = 0.138 for
-/// h = 2Δx at nx = 60).
+/// The Pareto front of the record case's delta runs at delta's working CFL 1.5 (docs/accuracy.csv;
+/// a test checks it), cheapest first: each entry is more accurate than every cheaper configuration
+/// measured. All three are the default h = 2Δx: h = 1.5Δx at nx = 60 (0.367 at 1.05 s/s) is beaten
+/// by h = 2Δx at nx = 30 (0.350 at a quarter of the cost). The last entry is the reference itself,
+/// nx = 120 at h = 2.5Δx and CFL 1, whose own error is extrapolated from its family: h = 2.5Δx at
+/// nx = 30 and 60 measure 0.399 and 0.219 in η_left, which is e = C/nx with C = 11.6 and 11.7 once
+/// the reference's own C/120 is added in quadrature; C/120 = 0.097 (F_x: 0.04–0.07). The errors of
+/// the others are as measured against the reference, which overstates them by its own error if the
+/// two are independent (√(0.174² − 0.097²) = 0.144 for nx = 60).
 pub const DELTA_CANDIDATES: [Candidate; 4] = [
-    Candidate { nx: 30, smoothing_ratio: 1.5, error: 0.429, cost: 0.218 },
-    Candidate { nx: 30, smoothing_ratio: 2.0, error: 0.343, cost: 0.274 },
-    Candidate { nx: 60, smoothing_ratio: 2.0, error: 0.169, cost: 2.08 },
-    Candidate { nx: 120, smoothing_ratio: 2.5, error: 0.097, cost: 18.8 },
+    Candidate { nx: 30, smoothing_ratio: 2.0, cfl: 1.5, error: 0.350, cost: 0.249 },
+    Candidate { nx: 60, smoothing_ratio: 2.0, cfl: 1.5, error: 0.174, cost: 1.573 },
+    Candidate { nx: 120, smoothing_ratio: 2.0, cfl: 1.5, error: 0.118, cost: 11.58 },
+    Candidate { nx: 120, smoothing_ratio: 2.5, cfl: 1.0, error: 0.097, cost: 21.6 },
 ];
 
 /// Coarsest resolution used when the liquid hits the roof.
@@ -111,12 +113,12 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
     } else {
         format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} > tolerance {tolerance:.2e}")
     };
-    let Candidate { nx, smoothing_ratio, error, .. } = candidate;
+    let Candidate { nx, smoothing_ratio, cfl, error, .. } = candidate;
     Choice {
         method: Method::Delta,
         candidate: Some(candidate),
         linear_error,
-        reason: format!("{why}; delta at nx = {nx}, h = {smoothing_ratio}Δx (record error {error:.1e})"),
+        reason: format!("{why}; delta at nx = {nx}, h = {smoothing_ratio}Δx, CFL {cfl} (record error {error:.1e})"),
     }
 }
 
@@ -131,7 +133,7 @@ pub fn resolve(scene: &Scene, amplitude: f64, tolerance: f64) -> (Scene, Option<
     if let Some(c) = choice.candidate {
         s.sph.nx = c.nx;
         s.sph.time_step = TimeStepPolicy::Adaptive;
-        s.sph.cfl = Method::Delta.working_cfl();
+        s.sph.cfl = c.cfl;
         s.delta.smoothing_ratio = c.smoothing_ratio;
     }
     (s, Some(choice))
@@ -205,6 +207,7 @@ mod tests {
             .map(|m| Candidate {
                 nx: m.config.nx,
                 smoothing_ratio: m.config.smoothing_ratio,
+                cfl: m.config.cfl,
                 error: error(m),
                 cost: m.cpu / m.simulated,
             })
@@ -219,11 +222,11 @@ mod tests {
         let near = |a: f64, b: f64, tol: f64| (a / b - 1.0).abs() < tol;
         assert_eq!(listed.len(), front.len(), "{front:?}");
         for (l, f) in listed.iter().zip(&front) {
-            assert_eq!((l.nx, l.smoothing_ratio), (f.nx, f.smoothing_ratio), "{front:?}");
+            assert_eq!((l.nx, l.smoothing_ratio, l.cfl), (f.nx, f.smoothing_ratio, f.cfl), "{front:?}");
             assert!(near(l.error, f.error, 0.005) && near(l.cost, f.cost, 0.01), "{l:?} against {f:?}");
         }
         let r = Plan::full().record_reference;
-        assert_eq!((reference.nx, reference.smoothing_ratio), (r.nx, r.smoothing_ratio));
+        assert_eq!((reference.nx, reference.smoothing_ratio, reference.cfl), (r.nx, r.smoothing_ratio, r.cfl));
         assert!(reference.error < front.last().unwrap().error && reference.cost > front.last().unwrap().cost);
         // Linear theory: the factor of rule 3 is its measured error over ε at KOBE's amplitude.
         let linear = record("η_left").find(|m| m.config.method == Method::Linear).unwrap();
@@ -255,11 +258,11 @@ mod tests {
         let (resolved, choice) = resolve(&s, a, 0.05);
         assert_eq!(resolved.method, Method::Linear, "{choice:?}");
         // The record itself: linear theory's predicted error (0.665) is its measured one, above 0.2;
-        // delta at nx = 60, h = 2Δx (0.169) is the cheapest within it.
+        // delta at nx = 60, h = 2Δx, CFL 1.5 (0.174) is the cheapest within it.
         let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.2);
-        let picked = (resolved.method, resolved.sph.nx, resolved.delta.smoothing_ratio);
-        assert_eq!(picked, (Method::Delta, 60, 2.0), "{choice:?}");
+        let picked = (resolved.method, resolved.sph.nx, resolved.delta.smoothing_ratio, resolved.sph.cfl);
+        assert_eq!(picked, (Method::Delta, 60, 2.0, 1.5), "{choice:?}");
         let choice = choice.unwrap();
         assert!((0.64..0.69).contains(&choice.linear_error) && !choice.reason.contains("roof"), "{choice:?}");
         let violent = kobe.scaled(3.0);

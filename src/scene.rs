@@ -67,11 +67,12 @@ impl Method {
         }
     }
 
-    /// The CFL number an SPH scheme runs at where speed matters (method `auto`, the paper's study,
-    /// the stability map's long and violent runs): half or less of its measured limit
-    /// (docs/stability.svg) — seed 0.3 (stable to 0.5), delta 1 (symplectic Euler, stable to 2).
+    /// The CFL number an SPH scheme runs at where speed matters (the paper's study, the stability
+    /// map's long and violent runs): half its measured blow-up limit or less (docs/stability.svg) —
+    /// seed 0.3 (stable to 0.5, fails at 0.8), delta 1.5 (symplectic Euler, stable to 2 at every
+    /// h/Δx, fails at 3; the record, decay and harmonic errors at 1.5 are those at 1, README).
     pub fn working_cfl(self) -> f64 {
-        if self == Method::Delta { 1.0 } else { 0.3 }
+        if self == Method::Delta { 1.5 } else { 0.3 }
     }
 }
 
@@ -141,7 +142,7 @@ pub struct SphSettings {
     /// Fixed time step [s] (the paper: 1.25·10⁻⁴ s).
     pub dt: f64,
     /// Courant number of the adaptive policy: Δt = cfl · min(ℓ / (c0 + |u|max), √(ℓ / |a|max), ℓ²/ν),
-    /// ℓ = [`Scene::step_length`] (Δx, or for delta Δx · (h/Δx) / 1.5).
+    /// ℓ = [`Scene::step_length`] (Δx, or for delta h / 1.5).
     /// Measured limits (docs/stability.svg): seed stable to 0.5, delta (symplectic Euler) to 2;
     /// the default 0.3 suits both.
     pub cfl: f64,
@@ -190,11 +191,16 @@ impl Default for SeedSettings {
     }
 }
 
+/// The h/Δx at which delta's step length [`Scene::step_length`] is Δx.
+const DELTA_STEP_RATIO: f64 = 1.5;
+
 /// Settings of the `delta` scheme.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DeltaSettings {
-    /// Smoothing length over particle spacing, h/Δx; the Wendland support is 2h.
+    /// Smoothing length over particle spacing, h/Δx; the Wendland support is 2h. Default 2: at
+    /// nx = 60 it halves the record error of 1.5 (17 % against 36 %) and the period error (0.42 %
+    /// against 0.93 %) for 1.19× the work per step and longer steps (README, *Accuracy*).
     pub smoothing_ratio: f64,
     /// Density-diffusion coefficient δ of the δ-SPH term (Molteni & Colagrossi 2009), usually 0.1.
     pub diffusion: f64,
@@ -207,7 +213,7 @@ pub struct DeltaSettings {
 impl Default for DeltaSettings {
     fn default() -> Self {
         DeltaSettings {
-            smoothing_ratio: 1.5,
+            smoothing_ratio: 2.0,
             diffusion: 0.1,
             artificial_viscosity: 0.0,
             integrator: Integrator::SymplecticEuler,
@@ -489,15 +495,16 @@ impl Scene {
         self.tank.length / self.sph.nx as f64
     }
 
-    /// The length ℓ [m] the adaptive time step is measured against. For delta, Δx times its h/Δx
-    /// over the default 1.5 (so exactly Δx at the default): the stable step of SPH scales with the
-    /// smoothing length h (Monaghan 1992, the CFL and force conditions); measured at h = 2.5Δx,
-    /// nx = 30, the step 1.67× longer leaves the decay period (0.519 % error either way) and the
-    /// harmonic amplitudes (within 0.1 percentage point) as they were, in half the CPU time. The
+    /// The length ℓ [m] the adaptive time step is measured against. For delta, h / 1.5 (Δx at
+    /// h = 1.5Δx, the kernel its CFL limits were first measured with, so CFL numbers keep their
+    /// meaning): the stable step of SPH scales with the smoothing length h (Monaghan 1992, the CFL
+    /// and force conditions); measured at h = 2.5Δx, nx = 30, the step 1.67× longer leaves the
+    /// decay period (0.519 % error either way) and the harmonic amplitudes (within 0.1 percentage
+    /// point) as they were, in half the CPU time, and the map's limit is CFL 2 at every h/Δx. The
     /// other methods keep Δx: seed's limits were measured at its h = 4Δx only.
     pub fn step_length(&self) -> f64 {
         match self.method {
-            Method::Delta => self.dx() * (self.delta.smoothing_ratio / DeltaSettings::default().smoothing_ratio),
+            Method::Delta => self.dx() * (self.delta.smoothing_ratio / DELTA_STEP_RATIO),
             Method::Seed | Method::Linear | Method::Auto => self.dx(),
         }
     }
@@ -524,16 +531,16 @@ mod tests {
         assert_eq!(s.fill_rows(), 40);
     }
 
-    /// At the default h/Δx the step's length is Δx bit for bit (so the defaults' runs are unchanged);
-    /// a wider kernel scales it.
+    /// At h = 1.5Δx delta's step length is Δx bit for bit (so the runs measured with it before the
+    /// default became 2Δx keep their steps), as seed's always is; a wider kernel scales it.
     #[test]
-    fn step_length_is_dx_at_the_default_kernel() {
-        for method in [Method::Seed, Method::Delta] {
-            let mut s = Scene { method, ..Scene::default() };
-            s.sph.nx = 70;
-            assert_eq!(s.step_length().to_bits(), s.dx().to_bits(), "{method:?}");
-        }
-        let mut s = Scene { method: Method::Delta, ..Scene::default() };
+    fn step_length_is_dx_at_h_one_and_a_half_dx() {
+        let mut s = Scene { method: Method::Seed, ..Scene::default() };
+        s.sph.nx = 70;
+        assert_eq!(s.step_length().to_bits(), s.dx().to_bits());
+        s.method = Method::Delta;
+        s.delta.smoothing_ratio = 1.5;
+        assert_eq!(s.step_length().to_bits(), s.dx().to_bits());
         s.delta.smoothing_ratio = 2.5;
         assert!((s.step_length() / s.dx() - 2.5 / 1.5).abs() < 1e-15);
         s.seed.smoothing_ratio = 2.0; // seed's ratio does not touch delta's step, nor seed's

@@ -45,9 +45,9 @@ fn quick_accuracy_gives_finite_figures_for_every_method() {
 }
 
 /// Every kind of run the chart can hold comes back from the CSV as the same config: the method
-/// label carries the integrator and a smoothing ratio that is not the default; a label that is
-/// none of them (an unknown or out-of-range ratio, a ratio on a scheme without one) is an error
-/// naming the line and the label.
+/// label carries the integrator and delta's smoothing ratio, always; a label that is none of them
+/// (an unknown or out-of-range ratio, a ratio on a scheme without one, delta without one) is an
+/// error naming the line and the label.
 #[test]
 fn configs_round_trip_through_the_csv() {
     use slosh::scene::Integrator;
@@ -56,8 +56,8 @@ fn configs_round_trip_through_the_csv() {
         Config::linear(),
         Config::sph(Method::Seed, 30, TimeStepPolicy::Fixed),
         adaptive(Method::Delta, 60).at_cfl(1.5),
-        adaptive(Method::Delta, 60).with(Integrator::Midpoint),
-        adaptive(Method::Delta, 30).at_cfl(1.0).smoothed(2.0),
+        adaptive(Method::Delta, 60).with(Integrator::Midpoint).smoothed(1.5),
+        adaptive(Method::Delta, 30).at_cfl(1.0).smoothed(2.5),
         adaptive(Method::Delta, 60).with(Integrator::Midpoint).smoothed(1.75),
     ];
     let case = accuracy::Case { name: "case".into(), error: "e".into(), second: "s".into() };
@@ -77,16 +77,16 @@ fn configs_round_trip_through_the_csv() {
     let report =
         accuracy::Report { machine: String::new(), measurements, reference: configs[2], reference_cpu: 0.0, wall: 0.0 };
     let labels: Vec<String> = report.measurements.iter().map(|m| m.config.method_label()).collect();
-    assert_eq!(labels, ["linear", "seed", "delta", "delta-midpoint", "delta-h2", "delta-midpoint-h1.75"]);
+    assert_eq!(labels, ["linear", "seed", "delta-h2", "delta-midpoint-h1.5", "delta-h2.5", "delta-midpoint-h1.75"]);
     let dir = std::env::temp_dir().join(format!("slosh-labels-{}", std::process::id()));
     let path = dir.join("accuracy.csv");
     report.write_csv(&path).unwrap();
     let back: Vec<Config> = accuracy::read_csv(&path).unwrap().iter().map(|m| m.config).collect();
     assert_eq!(back, configs);
-    assert_eq!(configs[4].scene(2.0).delta.smoothing_ratio, 2.0);
+    assert_eq!(configs[4].scene(2.0).delta.smoothing_ratio, 2.5);
     let original = std::fs::read_to_string(&path).unwrap();
-    for bad in ["delta-hx", "delta-hNaN", "delta-h9", "seed-h2"] {
-        std::fs::write(&path, original.replace("delta-h2", bad)).unwrap();
+    for bad in ["delta-hx", "delta-hNaN", "delta-h9", "seed-h2", "delta"] {
+        std::fs::write(&path, original.replace("delta-h2.5", bad)).unwrap();
         let error = accuracy::read_csv(&path).unwrap_err().to_string();
         assert!(error.contains("line 6") && error.contains(bad), "{bad}: {error}");
     }

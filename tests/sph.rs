@@ -154,9 +154,13 @@ fn delta(nx: usize, fill: f64) -> Scene {
 }
 
 /// The `delta` scheme at rest for 20 s: the bottom carries the liquid's weight within 1.5 %
-/// (measured +0.4 %), the surface stays at its level within 3 mm (measured +1.7 mm, 2 % of Δx),
-/// no escape, small spurious speeds. The level is what the density diffusion's hydrostatic
-/// reference decides: linearised, ρ0 b·x/c0² as in Fourtakas et al., the liquid sank 14.9 mm.
+/// (measured +0.21 %), the surface stays at its level within 0.1 Δx (measured +8.1 mm, 0.08 Δx),
+/// no escape, small spurious speeds. The level is what the density diffusion decides: with its
+/// hydrostatic reference linearised, ρ0 b·x/c0² as in Fourtakas et al., the liquid sank 14.9 mm
+/// (at h = 1.5Δx). What is left rises with the kernel's width and falls with Δx: +1.7 mm at
+/// h = 1.5Δx, +8.6 mm at 2Δx, +13 mm at 2.5Δx (nx = 30); +4.3 mm at nx = 60, h = 2Δx; none without
+/// the diffusion — the truncated kernel at the free surface (k = 200: 5.4 and 2.7 mm at nx = 30 and
+/// 60, h = 2Δx, while Σ m/ρ stays within 0.03 mm of its start).
 #[test]
 fn delta_hydrostatic_rest() {
     let h = 2.0;
@@ -167,7 +171,7 @@ fn delta_hydrostatic_rest() {
     let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64;
     assert!((bottom / weight - 1.0).abs() < 0.015, "bottom force / weight = {}", bottom / weight);
     let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
-    assert!(level.abs() < 3e-3, "the surface moved by {level} m");
+    assert!(level.abs() < 0.1 * 3.0 / 30.0, "the surface moved by {level} m");
     let p = particles(&model);
     let vmax = (0..p.u.len()).map(|i| p.u[i].hypot(p.v[i])).fold(0.0, f64::max);
     assert!(vmax < 0.02 * (9.81 * h).sqrt(), "spurious speed {vmax} m/s");
@@ -177,7 +181,7 @@ fn delta_hydrostatic_rest() {
 /// The surface detector at the walls: a lattice whose surface is the plane of slope −a/g, the
 /// tank-frame hydrostatic surface under a base acceleration a, is read at both walls as that plane,
 /// within 0.5 % with the `delta` scheme's kernel and 1.5 % with the seed scheme's wider one
-/// (measured at nx = 30: −0.17 / +0.13 % and −0.87 %). Read through the mirror ghosts as they are,
+/// (measured at nx = 30: +0.02 / −0.04 % and −0.87 / +0.72 %). Read through the mirror ghosts as they are,
 /// the plane is folded into a ridge at the high wall and a trough at the low one, and reads −4.8 %
 /// and −6.6 % (`src/sph/surface.rs`).
 #[test]
@@ -201,9 +205,11 @@ fn a_tilted_lattice_reads_as_its_plane_at_the_walls() {
 /// Hydrostatics in the tank frame: a constant horizontal base acceleration a, ramped in slowly,
 /// tilts the surface to the plane of slope a/g, η(x) = (a/g)(L/2 − x), seen in the antisymmetric
 /// part (η(x) − η(L − x))/2. Measured at nx = 40, a = 1 m/s² (η = 0.15 m at the wall, two Δx):
-/// +2.1 % at the wall, +0.20 % at 0.15 m, +0.02 % at 0.75 m. The ghosts must carry the horizontal
-/// body force for the bulk to see it (without it: +0.64 % at 0.15 m, +1.2 % at 0.75 m). At nx = 20
-/// the tilt is a fraction of a particle and the figures move by a few percent with a.
+/// +2.5 % at the wall, +0.50 % at 0.15 m, +0.04 % at 0.75 m (at h = 1.5Δx: +2.1, +0.20, +0.02 %;
+/// 0.15 m is within a kernel radius of the wall, 0.3 m at h = 2Δx). The ghosts must carry the
+/// horizontal body force for the bulk to see it (without it, h = 1.5Δx: +0.64 % at 0.15 m, +1.2 %
+/// at 0.75 m). At nx = 20 the tilt is a fraction of a particle and the figures move by a few
+/// percent with a.
 #[test]
 fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
     let (a, ramp) = (1.0, 10.0);
@@ -217,7 +223,7 @@ fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
     let plane = |x: f64| a / 9.81 * (1.5 - x);
     for (name, got, want, tolerance) in [
         ("wall", mean(&|o| 0.5 * (o.eta_left - o.eta_right)), plane(0.0), 0.03),
-        ("x = 0.15 m", mean(&|o| 0.5 * (o.eta_probes[0] - o.eta_probes[3])), plane(0.15), 0.005),
+        ("x = 0.15 m", mean(&|o| 0.5 * (o.eta_probes[0] - o.eta_probes[3])), plane(0.15), 0.01),
         ("x = 0.75 m", mean(&|o| 0.5 * (o.eta_probes[1] - o.eta_probes[2])), plane(0.75), 0.005),
     ] {
         assert!((got / want - 1.0).abs() < tolerance, "{name}: η = {got} m against the plane's {want} m");
@@ -225,7 +231,7 @@ fn delta_constant_acceleration_tilts_the_surface_to_a_over_g() {
 }
 
 /// The `delta` scheme's free sloshing: period within 1 % of linear theory and numerical damping
-/// ratio below 1 % at nx = 30 (measured over 8 s: −0.7 % and ζ ≈ 0.001).
+/// ratio below 1 % at nx = 30 (measured over the test's 6 s: −0.14 % and ζ = 0.004).
 #[test]
 fn delta_free_sloshing_is_accurate_and_barely_damped() {
     let exact = slosh::linear::LinearModel::periods(&Scene { method: Method::Linear, ..Scene::default() })[0];
@@ -238,9 +244,9 @@ fn delta_free_sloshing_is_accurate_and_barely_damped() {
 }
 
 /// The delta scheme's two integrators (symplectic Euler, the default, and the midpoint one) give
-/// the same free sloshing: period and wall elevation agree closely (measured at nx = 60, CFL 1:
-/// period error −0.755 % and −0.757 % from a 4 s fit), and symplectic Euler also at CFL 1.9,
-/// beyond the midpoint integrator's limit (see `slosh bench stability`).
+/// the same free sloshing: period and wall elevation agree closely (measured at nx = 20, CFL 1:
+/// periods within 10⁻⁶, elevations within 0.4 mm), and symplectic Euler also at CFL 1.9 (period
+/// within 2·10⁻⁵), beyond the midpoint integrator's limit (see `slosh bench stability`).
 #[test]
 fn delta_integrators_agree_on_free_sloshing() {
     use slosh::scene::{Integrator, TimeStepPolicy};
@@ -283,10 +289,10 @@ fn a_wider_kernel_takes_proportionally_longer_steps_to_the_same_answer() {
         let eta: Vec<f64> = out.iter().map(|o| 0.5 * (o.eta_left - o.eta_right)).collect();
         (decay(&t, &eta).expect("an oscillation").period, sph.work().1 as f64)
     };
-    let (_, default_steps) = history(1.5, 1.0);
+    let (_, narrow_steps) = history(1.5, 1.0);
     let (wide, wide_steps) = history(2.5, 1.0);
     let (short, short_steps) = history(2.5, 0.6);
-    let ratio = wide_steps / default_steps;
+    let ratio = wide_steps / narrow_steps;
     assert!((ratio - 0.6).abs() < 0.05, "steps at h = 2.5Δx over h = 1.5Δx: {ratio}");
     assert!((wide_steps / short_steps - 0.6).abs() < 0.05, "{wide_steps} against {short_steps} steps");
     assert!((wide / short - 1.0).abs() < 2e-3, "periods {wide} and {short}");

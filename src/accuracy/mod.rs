@@ -102,18 +102,14 @@ impl Config {
         s
     }
 
-    /// The method's name: `delta-midpoint` for delta with the midpoint integrator, and `-h2` (say)
-    /// after it for h = 2Δx — each only where it is not the default.
+    /// The method's name: for delta with its h/Δx, `delta-h2` (say), `delta-midpoint-h2` with the
+    /// midpoint integrator — always written out, so that the names outlast a change of default.
     pub fn method_label(&self) -> String {
-        let defaults = Scene::default().delta;
-        let mut label = match (self.method, self.integrator) {
-            (Method::Delta, Integrator::Midpoint) => "delta-midpoint".to_string(),
+        match (self.method, self.integrator) {
+            (Method::Delta, Integrator::Midpoint) => format!("delta-midpoint-h{}", self.smoothing_ratio),
+            (Method::Delta, _) => format!("delta-h{}", self.smoothing_ratio),
             (m, _) => m.name().to_string(),
-        };
-        if self.method == Method::Delta && self.smoothing_ratio != defaults.smoothing_ratio {
-            label += &format!("-h{}", self.smoothing_ratio);
         }
-        label
     }
 
     /// The time-step policy for people: `fixed` or e.g. `cfl=0.3`.
@@ -219,31 +215,36 @@ pub enum CaseKind {
 
 impl Plan {
     /// Linear; seed at nx = 30 (the paper's fixed Δt and CFL 0.3) and 60 (CFL 0.3: seed is stable
-    /// only to CFL 0.5); delta (symplectic Euler) at nx = 30 and 60, CFL 0.3 and 1, and 1.5 at 60;
-    /// delta with the midpoint integrator at nx = 60, CFL 1; delta with h = 2Δx and 2.5Δx at nx = 30
-    /// and 60, CFL 1 (the period error falls with h/Δx: README, *Accuracy*). The whole KOBE record
-    /// is run against delta at nx = 120, h = 2.5Δx, CFL 1, so that its nx = 30 and 60 runs show its
-    /// convergence, and delta at nx = 120, h = 1.5Δx is run beside them to show that the default
-    /// h/Δx does not converge to it. About 105 CPU minutes (AMD EPYC; the record case alone 40).
-    /// Seed at nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
+    /// only to CFL 0.5); delta (symplectic Euler) at h = 1.5Δx, nx = 30 and 60, CFL 0.3 and 1, and
+    /// 1.5 at 60; delta with the midpoint integrator at nx = 60, CFL 1; delta at its default
+    /// h = 2Δx, nx = 30 and 60, CFL 1 and its working 1.5; at 2.5Δx, nx = 30 and 60, CFL 1 (the
+    /// period error falls with h/Δx: README, *Accuracy*). The whole KOBE record is run against
+    /// delta at nx = 120, h = 2.5Δx, CFL 1, so that its nx = 30 and 60 runs show its convergence;
+    /// delta at nx = 120, h = 1.5Δx (CFL 1) and 2Δx (CFL 1.5) are run beside them, to show that
+    /// 1.5Δx does not converge to it and how far 2Δx gets. About 2 CPU hours (AMD EPYC; the record
+    /// case alone 50 minutes). Seed at nx = 60 with the paper's Δt is run by the paper's study
+    /// (`examples/paper_study.toml`).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
         use TimeStepPolicy::{Adaptive, Fixed};
+        let delta = |nx, h| Config::sph(Delta, nx, Adaptive).smoothed(h);
         let configs = vec![
             Config::linear(),
             Config::sph(Seed, 30, Fixed),
             Config::sph(Seed, 30, Adaptive),
             Config::sph(Seed, 60, Adaptive),
-            Config::sph(Delta, 30, Adaptive),
-            Config::sph(Delta, 30, Adaptive).at_cfl(1.0),
-            Config::sph(Delta, 60, Adaptive),
-            Config::sph(Delta, 60, Adaptive).at_cfl(1.0),
-            Config::sph(Delta, 60, Adaptive).at_cfl(1.5),
-            Config::sph(Delta, 60, Adaptive).at_cfl(1.0).with(Integrator::Midpoint),
-            Config::sph(Delta, 30, Adaptive).at_cfl(1.0).smoothed(2.0),
-            Config::sph(Delta, 60, Adaptive).at_cfl(1.0).smoothed(2.0),
-            Config::sph(Delta, 30, Adaptive).at_cfl(1.0).smoothed(2.5),
-            Config::sph(Delta, 60, Adaptive).at_cfl(1.0).smoothed(2.5),
+            delta(30, 1.5),
+            delta(30, 1.5).at_cfl(1.0),
+            delta(60, 1.5),
+            delta(60, 1.5).at_cfl(1.0),
+            delta(60, 1.5).at_cfl(1.5),
+            delta(60, 1.5).at_cfl(1.0).with(Integrator::Midpoint),
+            delta(30, 2.0).at_cfl(1.0),
+            delta(30, 2.0).at_cfl(1.5),
+            delta(60, 2.0).at_cfl(1.0),
+            delta(60, 2.0).at_cfl(1.5),
+            delta(30, 2.5).at_cfl(1.0),
+            delta(60, 2.5).at_cfl(1.0),
         ];
         Plan {
             configs,
@@ -253,8 +254,8 @@ impl Plan {
             harmonic_ramp: 15.0,
             harmonic_window: 25.0,
             record_window: None,
-            record_reference: Config::sph(Delta, 120, Adaptive).at_cfl(1.0).smoothed(2.5),
-            record_extra: vec![Config::sph(Delta, 120, Adaptive).at_cfl(1.0)],
+            record_reference: delta(120, 2.5).at_cfl(1.0),
+            record_extra: vec![delta(120, 1.5).at_cfl(1.0), delta(120, 2.0).at_cfl(1.5)],
             dam_break_nx: vec![30, 60, 120],
             rest_nx: 20,
             rest_duration: 20.0,
@@ -473,7 +474,7 @@ pub fn read_csv(path: &Path) -> Result<Vec<Measurement>, crate::Error> {
         let label = cell(1)?;
         let unknown = || bad(line, &format!("unknown method {label}"));
         // `delta-midpoint-h2` = delta, midpoint integrator, h = 2Δx (see `Config::method_label`).
-        // Only delta has a smoothing ratio, and only one a scene accepts (1 to 3).
+        // Only delta has a smoothing ratio, always written, and only one a scene accepts (1 to 3).
         let (name, ratio) = match label.split_once("-h") {
             Some((name, ratio)) if name.starts_with("delta") => {
                 let ratio = ratio.parse::<f64>().ok().filter(|r| (1.0..=3.0).contains(r)).ok_or_else(unknown)?;
@@ -482,11 +483,11 @@ pub fn read_csv(path: &Path) -> Result<Vec<Measurement>, crate::Error> {
             Some(_) => return Err(unknown()),
             None => (label, None),
         };
-        let (method, integrator) = match name {
-            "linear" => (Method::Linear, Integrator::SymplecticEuler),
-            "seed" => (Method::Seed, Integrator::SymplecticEuler),
-            "delta" => (Method::Delta, Integrator::SymplecticEuler),
-            "delta-midpoint" => (Method::Delta, Integrator::Midpoint),
+        let (method, integrator) = match (name, ratio) {
+            ("linear", None) => (Method::Linear, Integrator::SymplecticEuler),
+            ("seed", None) => (Method::Seed, Integrator::SymplecticEuler),
+            ("delta", Some(_)) => (Method::Delta, Integrator::SymplecticEuler),
+            ("delta-midpoint", Some(_)) => (Method::Delta, Integrator::Midpoint),
             _ => return Err(unknown()),
         };
         let config = if method == Method::Linear {

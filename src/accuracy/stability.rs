@@ -45,7 +45,7 @@ impl Scheme {
         Config::sph(self.method, nx, TimeStepPolicy::Adaptive).smoothed(self.smoothing_ratio).at_cfl(cfl)
     }
 
-    /// E.g. `seed`, `delta`, `delta-h2.5` (as the accuracy chart names it).
+    /// E.g. `seed`, `delta-h2.5` (as the accuracy chart names it).
     pub fn name(self) -> String {
         self.config(0, 1.0).method_label()
     }
@@ -72,7 +72,7 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Seed, delta, and delta at h = 2Δx and 2.5Δx; CFL 0.2 … 3 × nx = 20, 30, 60, 1 s each (half a
+    /// Seed, and delta at h = 1.5Δx, 2Δx (its default) and 2.5Δx; CFL 0.2 … 3 × nx = 20, 30, 60, 1 s each (half a
     /// sloshing period: an instability of the scheme shows within a few hundred steps); 300 s
     /// (150 periods) of free sloshing at nx = 20; the violent case over the first 5 s of
     /// NORTHR/RRS228 (its strong motion, up to 0.83 g × 1.5) at nx = 30; the last two at each
@@ -81,7 +81,7 @@ impl Plan {
         Plan {
             schemes: vec![
                 Scheme::new(Method::Seed),
-                Scheme::new(Method::Delta),
+                Scheme::new(Method::Delta).smoothed(1.5),
                 Scheme::new(Method::Delta).smoothed(2.0),
                 Scheme::new(Method::Delta).smoothed(2.5),
             ],
