@@ -89,6 +89,7 @@ fn configs_round_trip_through_the_csv() {
         std::fs::write(&path, original.replace("delta-h2.5", bad)).unwrap();
         let error = accuracy::read_csv(&path).unwrap_err().to_string();
         assert!(error.contains("line 6") && error.contains(bad), "{bad}: {error}");
+        assert_eq!(error.contains("delta-h1.5"), bad == "delta", "{bad}: {error}");
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
@@ -96,9 +97,11 @@ fn configs_round_trip_through_the_csv() {
 /// Dam break at nx = 60 (the column a = 0.5 m is 10 particles wide): the surge front follows the
 /// experiments of Martin & Moyce (1952) and Koshizuka & Oka (1996) within an RMS of 0.6 a. The
 /// bound is loose on purpose: the experiments lag a free-slip inviscid model (the gate is not
-/// lifted at once, the plate has friction), and the delta front, converged between nx = 60 and 120
-/// (Z = 4.26 at T = 3.07 for both), runs ahead of Martin & Moyce by ≈ 0.5 a there; measured RMS:
-/// seed 0.3/0.2 a, delta 0.51/0.43 a (Martin & Moyce / Koshizuka & Oka). It still fails for a wrong
+/// lifted at once, the plate has friction), and the delta front, nearly converged between nx = 60
+/// and 120 (0.44 and 0.49 a against Martin & Moyce at h = 2Δx), runs ahead of the experiments;
+/// measured RMS at nx = 60 (docs/accuracy.csv, CFL 0.3 for seed, CFL 1 and 1.5 for delta, which
+/// agree to 0.003 a): seed 0.26/0.26 a, delta 0.44/0.37 a (Martin & Moyce / Koshizuka & Oka); at
+/// h = 1.5Δx delta measured 0.47/0.39 a. It still fails for a wrong
 /// collapse: a column that does not move, or a front at twice the right speed, is off by RMS 2.3 a.
 #[test]
 fn dam_break_front_follows_the_experiments() {

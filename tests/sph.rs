@@ -154,13 +154,14 @@ fn delta(nx: usize, fill: f64) -> Scene {
 }
 
 /// The `delta` scheme at rest for 20 s: the bottom carries the liquid's weight within 1.5 %
-/// (measured +0.21 %), the surface stays at its level within 0.1 Δx (measured +8.1 mm, 0.08 Δx),
-/// no escape, small spurious speeds. The level is what the density diffusion decides: with its
-/// hydrostatic reference linearised, ρ0 b·x/c0² as in Fourtakas et al., the liquid sank 14.9 mm
-/// (at h = 1.5Δx). What is left rises with the kernel's width and falls with Δx: +1.7 mm at
-/// h = 1.5Δx, +8.6 mm at 2Δx, +13 mm at 2.5Δx (nx = 30); +4.3 mm at nx = 60, h = 2Δx; none without
-/// the diffusion — the truncated kernel at the free surface (k = 200: 5.4 and 2.7 mm at nx = 30 and
-/// 60, h = 2Δx, while Σ m/ρ stays within 0.03 mm of its start).
+/// (measured +0.21 %), the surface stays at its level within 0.1 Δx (measured over the last 5 s:
+/// +8.1 mm, 0.08 Δx), no escape, small spurious speeds. The level is what the density diffusion
+/// decides: with its hydrostatic reference linearised, ρ0 b·x/c0² as in Fourtakas et al., the
+/// liquid sank 14.9 mm (at h = 1.5Δx). What is left rises with the kernel's width and falls with
+/// Δx (at t = 20 s, nx = 30): within ±2 mm at h = 1.5Δx, +8.6 mm at 2Δx, +13 mm at 2.5Δx; +4.3 mm
+/// at nx = 60, h = 2Δx; none without the diffusion. It is the diffusion at the free surface, where
+/// the kernel is truncated: Σ m/ρ stays within 0.03 mm of its start while the top row sinks 6 mm
+/// (k = 200, h = 2Δx: +5.4 and +2.7 mm at nx = 30 and 60).
 #[test]
 fn delta_hydrostatic_rest() {
     let h = 2.0;

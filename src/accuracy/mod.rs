@@ -48,7 +48,7 @@ pub struct Config {
     pub cfl: f64,
     /// Time integration of the delta scheme.
     pub integrator: Integrator,
-    /// The delta scheme's h/Δx (the scenes' `delta.smoothing_ratio`, 1.5 by default).
+    /// The delta scheme's h/Δx (the scenes' `delta.smoothing_ratio`, 2 by default).
     pub smoothing_ratio: f64,
 }
 
@@ -488,6 +488,14 @@ pub fn read_csv(path: &Path) -> Result<Vec<Measurement>, crate::Error> {
             ("seed", None) => (Method::Seed, Integrator::SymplecticEuler),
             ("delta", Some(_)) => (Method::Delta, Integrator::SymplecticEuler),
             ("delta-midpoint", Some(_)) => (Method::Delta, Integrator::Midpoint),
+            ("delta" | "delta-midpoint", None) => {
+                return Err(bad(
+                    line,
+                    &format!(
+                        "method {label} without its h/Δx: write {label}-h1.5 (a CSV from before the labels carried it) or the run's h"
+                    ),
+                ));
+            }
             _ => return Err(unknown()),
         };
         let config = if method == Method::Linear {

@@ -21,8 +21,8 @@ const FILL: f64 = 2.0;
 /// Below this smallest pair distance over Δx the particles count as clumped.
 pub const CLUMPED: f64 = 0.3;
 
-/// A scheme of the map: an SPH method, and for delta its smoothing length h/Δx (method `auto`
-/// chooses h = 2Δx and 2.5Δx as well as the default, so the map covers them too).
+/// A scheme of the map: an SPH method, and for delta its smoothing length h/Δx (the map covers
+/// 1.5Δx, the default 2Δx and 2.5Δx, the h/Δx that the chart and `auto` use).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Scheme {
     pub method: Method,

@@ -81,7 +81,7 @@ pub struct RunArgs {
     /// SPH time step [s] of the fixed policy
     #[arg(long, value_name = "S")]
     dt: Option<f64>,
-    /// CFL number of the adaptive SPH time step (seed is stable to 0.5, delta to 2; delta runs well at 1)
+    /// CFL number of the adaptive SPH time step (seed is stable to 0.5, delta to 2; delta's working CFL is 1.5)
     #[arg(long, value_name = "N")]
     cfl: Option<f64>,
     /// x positions [m] of extra elevation probes (replace the scene's)

@@ -208,8 +208,8 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     let d = c.dissipation;
     let artificial = d.artificial_viscosity > 0.0;
     // Room for the pairs of a packed lattice, each once: π R² / (2 V) per point (14 at h = 1.5Δx,
-    // 25 at 2Δx), a quarter more for disorder, so the kept lists do not regrow.
-    let per_point = nb.packed.first().map_or(0.0, |q| 1.25 * std::f64::consts::PI * r2max / (2.0 * q.volume()));
+    // 25 at 2Δx), half as many again for disorder, so the kept lists do not regrow.
+    let per_point = nb.packed.first().map_or(0.0, |q| 1.5 * std::f64::consts::PI * r2max / (2.0 * q.volume()));
     let (rates, swept) = by_blocks(nb, |_, points, sums| {
         let first = points.start;
         let mut kept = PairBlock::default();
