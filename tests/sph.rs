@@ -165,14 +165,15 @@ fn delta(nx: usize, fill: f64) -> Scene {
 #[test]
 fn delta_hydrostatic_rest() {
     let h = 2.0;
-    let start = Model::new(&delta(30, h)).unwrap();
+    let scene = delta(30, h);
+    let start = Model::new(&scene).unwrap();
     let weight = particles(&start).m.iter().sum::<f64>() * 9.81;
     let (model, out) = run(start, 20.0, 0.01, |_| 0.0);
     let last = &out[out.len() - 500..];
     let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64;
     assert!((bottom / weight - 1.0).abs() < 0.015, "bottom force / weight = {}", bottom / weight);
     let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
-    assert!(level.abs() < 0.1 * 3.0 / 30.0, "the surface moved by {level} m");
+    assert!(level.abs() < 0.1 * scene.dx(), "the surface moved by {level} m");
     let p = particles(&model);
     let vmax = (0..p.u.len()).map(|i| p.u[i].hypot(p.v[i])).fold(0.0, f64::max);
     assert!(vmax < 0.02 * (9.81 * h).sqrt(), "spurious speed {vmax} m/s");
