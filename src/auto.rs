@@ -54,8 +54,10 @@ pub struct Candidate {
 /// nx = 120 at h = 2.5Δx and CFL 1, whose own error is extrapolated from its family: h = 2.5Δx at
 /// nx = 30 and 60 measure 0.399 and 0.219 in η_left, which is e = C/nx with C = 11.6 and 11.7 once
 /// the reference's own C/120 is added in quadrature; C/120 = 0.097 (F_x: 0.04–0.07). The errors of
-/// the others are as measured against the reference, which overstates them by its own error if the
-/// two are independent (√(0.174² − 0.097²) = 0.144 for nx = 60).
+/// the others are as measured against the reference. An nx = 240 run at h = 2Δx (README, *Checked
+/// against nx = 240*) does not bear the extrapolation out: against it the reference measures 0.165
+/// and the three entries above 0.427, 0.273 and 0.170, so these errors are optimistic by 1.2–1.6×
+/// until the record case is re-based on nx = 240 (plan, chart and this table together).
 pub const DELTA_CANDIDATES: [Candidate; 4] = [
     Candidate { nx: 30, smoothing_ratio: 2.0, cfl: 1.5, error: 0.350, cost: 0.249 },
     Candidate { nx: 60, smoothing_ratio: 2.0, cfl: 1.5, error: 0.174, cost: 1.573 },
