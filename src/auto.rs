@@ -4,8 +4,8 @@
 //!
 //! The error is the one `slosh bench accuracy`'s record case measures — the normalised RMS error of
 //! the left-wall elevation and the net horizontal force over the whole KOBE/SHI000 record (H = 2 m),
-//! the larger of the two, against delta at nx = 120, h = 2.5Δx — so that both sides of the choice
-//! are on one scale.
+//! the larger of the two, against delta at nx = 240 (h = 2Δx, CFL 1.5) — so that both sides of the
+//! choice are on one scale.
 //!
 //! The rule:
 //! 1. The wave amplitude A at the walls comes from the linear model itself (the CLI runs it over the
@@ -25,9 +25,9 @@
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
 /// Linear theory's record error over its Stokes ε: on the KOBE record at H = 2 m, A = 0.479 m gives
-/// ε = 0.141, and linear theory's measured error there is 0.665 (η_left; F_x 0.562). One record, one
+/// ε = 0.141, and linear theory's measured error there is 0.650 (η_left; F_x 0.545). One record, one
 /// fill: the factor holds for records of that length and kind, and the rule says so in the README.
-pub const LINEAR_RECORD_FACTOR: f64 = 4.71;
+pub const LINEAR_RECORD_FACTOR: f64 = 4.60;
 
 /// A `delta` configuration that `auto` can choose (adaptive Δt), with what the record case
 /// measured for it.
@@ -49,20 +49,20 @@ pub struct Candidate {
 
 /// The Pareto front of the record case's delta runs at delta's working CFL 1.5 (docs/accuracy.csv;
 /// a test checks it), cheapest first: each entry is more accurate than every cheaper configuration
-/// measured. All three are the default h = 2Δx: h = 1.5Δx at nx = 60 (0.367 at 1.05 s/s) is beaten
-/// by h = 2Δx at nx = 30 (0.350 at a quarter of the cost). The last entry is the reference itself,
-/// nx = 120 at h = 2.5Δx and CFL 1, whose own error is extrapolated from its family: h = 2.5Δx at
-/// nx = 30 and 60 measure 0.399 and 0.219 in η_left, which is e = C/nx with C = 11.6 and 11.7 once
-/// the reference's own C/120 is added in quadrature; C/120 = 0.097 (F_x: 0.04–0.07). The errors of
-/// the others are as measured against the reference. An nx = 240 run at h = 2Δx (README, *Checked
-/// against nx = 240*) does not bear the extrapolation out: against it the reference measures 0.165
-/// and the three entries above 0.427, 0.273 and 0.170, so these errors are optimistic by 1.2–1.6×
-/// until the record case is re-based on nx = 240 (plan, chart and this table together).
-pub const DELTA_CANDIDATES: [Candidate; 4] = [
-    Candidate { nx: 30, smoothing_ratio: 2.0, cfl: 1.5, error: 0.350, cost: 0.249 },
-    Candidate { nx: 60, smoothing_ratio: 2.0, cfl: 1.5, error: 0.174, cost: 1.573 },
-    Candidate { nx: 120, smoothing_ratio: 2.0, cfl: 1.5, error: 0.118, cost: 11.58 },
-    Candidate { nx: 120, smoothing_ratio: 2.5, cfl: 1.0, error: 0.097, cost: 21.6 },
+/// measured. h = 2Δx at nx = 30, 60 and 120, and h = 1.5Δx at nx = 60 (0.405 at 1.05 s/s, between
+/// h = 2Δx at nx = 30 and 60). The last entry is the reference itself, nx = 240 at h = 2Δx, whose
+/// own error is extrapolated from its family: nx = 30, 60 and 120 measure 0.427, 0.273 and 0.169
+/// in η_left, which is e = C nx^−0.74 with C = 5.2 once the reference's own C 240^−0.74 is added in
+/// quadrature (residual 0.005); C 240^−0.74 = 0.090 (F_x: first order, 0.027). Its cost is the
+/// process's CPU time less that of the runs before it in the same process, ≈ 2,900 s (±5 %).
+/// The errors of the others are as measured against the reference, which overstates them by its
+/// own error if the two are independent (√(0.273² − 0.090²) = 0.258 for nx = 60).
+pub const DELTA_CANDIDATES: [Candidate; 5] = [
+    Candidate { nx: 30, smoothing_ratio: 2.0, cfl: 1.5, error: 0.427, cost: 0.249 },
+    Candidate { nx: 60, smoothing_ratio: 1.5, cfl: 1.5, error: 0.405, cost: 1.048 },
+    Candidate { nx: 60, smoothing_ratio: 2.0, cfl: 1.5, error: 0.273, cost: 1.573 },
+    Candidate { nx: 120, smoothing_ratio: 2.0, cfl: 1.5, error: 0.169, cost: 11.58 },
+    Candidate { nx: 240, smoothing_ratio: 2.0, cfl: 1.5, error: 0.090, cost: 71.0 },
 ];
 
 /// Coarsest resolution used when the liquid hits the roof.
@@ -171,11 +171,11 @@ mod tests {
         assert_eq!(choose(&s, 0.01, 0.05).method, Method::Linear);
         let c = choose(&s, 0.5, 0.05);
         assert_eq!(c.method, Method::Delta, "{c:?}");
-        // A wave up to the roof needs SPH whatever the tolerance, at nx ≥ 60: h = 2Δx at nx = 60,
-        // though nx = 30 would meet the tolerance.
+        // A wave up to the roof needs SPH whatever the tolerance, at nx ≥ 60: the cheapest such
+        // candidate (h = 1.5Δx at nx = 60), though nx = 30 would meet the tolerance.
         let c = choose(&s, 1.2, 0.9);
         let picked = c.candidate.map(|c| (c.nx, c.smoothing_ratio));
-        assert_eq!((c.method, picked), (Method::Delta, Some((60, 2.0))), "{c:?}");
+        assert_eq!((c.method, picked), (Method::Delta, Some((60, 1.5))), "{c:?}");
         assert_eq!(choose(&s, 0.5, 0.5).candidate, Some(DELTA_CANDIDATES[0]));
         // A tight tolerance asks for the most accurate candidate, the reference.
         assert_eq!(choose(&s, 0.5, 1e-4).candidate, DELTA_CANDIDATES.last().copied());
@@ -259,10 +259,10 @@ mod tests {
         let a = linear_peak(&s, &|t| weak.at(t), weak.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);
         assert_eq!(resolved.method, Method::Linear, "{choice:?}");
-        // The record itself: linear theory's predicted error (0.665) is its measured one, above 0.2;
-        // delta at nx = 60, h = 2Δx, CFL 1.5 (0.174) is the cheapest within it.
+        // The record itself: linear theory's predicted error (0.650) is its measured one, above 0.3;
+        // delta at nx = 60, h = 2Δx, CFL 1.5 (0.273) is the cheapest within it.
         let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
-        let (resolved, choice) = resolve(&s, a, 0.2);
+        let (resolved, choice) = resolve(&s, a, 0.3);
         let picked = (resolved.method, resolved.sph.nx, resolved.delta.smoothing_ratio, resolved.sph.cfl);
         assert_eq!(picked, (Method::Delta, 60, 2.0, 1.5), "{choice:?}");
         let choice = choice.unwrap();

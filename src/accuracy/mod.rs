@@ -219,11 +219,12 @@ impl Plan {
     /// 1.5 at 60; delta with the midpoint integrator at nx = 60, CFL 1; delta at its default
     /// h = 2Δx, nx = 30 and 60, CFL 1 and its working 1.5; at 2.5Δx, nx = 30 and 60, CFL 1 (the
     /// period error falls with h/Δx: README, *Accuracy*). The whole KOBE record is run against
-    /// delta at nx = 120, h = 2.5Δx, CFL 1, so that its nx = 30 and 60 runs show its convergence;
-    /// delta at nx = 120, h = 1.5Δx (CFL 1) and 2Δx (CFL 1.5) are run beside them, to show that
-    /// 1.5Δx does not converge to it and how far 2Δx gets. About 2 CPU hours (AMD EPYC; the record
-    /// case alone 50 minutes). Seed at nx = 60 with the paper's Δt is run by the paper's study
-    /// (`examples/paper_study.toml`).
+    /// delta at its defaults at nx = 240 (h = 2Δx, CFL 1.5), so that its nx = 30, 60 and 120 runs
+    /// show its convergence; delta at nx = 120, h = 1.5Δx (CFL 1) is run beside them, to show that
+    /// 1.5Δx does not converge to it. (The reference was nx = 120 at h = 2.5Δx, CFL 1, until a
+    /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 3 CPU
+    /// hours (AMD EPYC; the record case alone 1.7 hours, its reference ≈ 50 minutes). Seed at
+    /// nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
         use TimeStepPolicy::{Adaptive, Fixed};
@@ -254,7 +255,7 @@ impl Plan {
             harmonic_ramp: 15.0,
             harmonic_window: 25.0,
             record_window: None,
-            record_reference: delta(120, 2.5).at_cfl(1.0),
+            record_reference: delta(240, 2.0).at_cfl(1.5),
             record_extra: vec![delta(120, 1.5).at_cfl(1.0), delta(120, 2.0).at_cfl(1.5)],
             dam_break_nx: vec![30, 60, 120],
             rest_nx: 20,

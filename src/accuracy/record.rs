@@ -1,9 +1,9 @@
 //! An earthquake record, KOBE/SHI000 in `slosh bench accuracy`, at H = 2 m: the left-wall elevation
 //! and the net horizontal force histories against a reference run, the best scheme (delta) at the
-//! finest affordable resolution (nx = 120 at h = 2.5Δx in the full plan, the setting whose period
-//! error is smallest; the same setting at nx = 30 and 60 among the runs shows how far it is from
-//! converged; a run at nx = 240, h = 2Δx, puts it 16.5 % / 7.6 % from that one in η_left / F_x,
-//! README *Checked against nx = 240*). The whole record is run, from rest (the quick plan
+//! finest affordable resolution: nx = 240 at its defaults (h = 2Δx, CFL 1.5) in the full plan,
+//! whose nx = 30, 60 and 120 runs show how far it is from converged (F_x at first order, η_left
+//! more slowly: README, *The record case's reference*; nx = 120 at h = 2.5Δx, the reference before,
+//! is 16.4 % / 7.6 % from it in η_left / F_x). The whole record is run, from rest (the quick plan
 //! runs a window of it, from rest at its start). Figures: the normalised RMS error
 //! √(Σ(x − x_ref)²/Σx_ref²) of each history, and the relative error of its peak,
 //! (max|x| − max|x_ref|)/max|x_ref|.

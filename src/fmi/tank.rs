@@ -413,8 +413,8 @@ mod tests {
             Model::Sph(s) => Some((s.scene().sph.nx, s.scene().delta.smoothing_ratio)),
         };
         assert_eq!(sph(model(&v, None)), None, "linear");
-        assert_eq!(sph(model(&v, Some(1e-4))), Some((120, 2.5)), "a tight experiment tolerance asks for SPH");
+        assert_eq!(sph(model(&v, Some(1e-4))), Some((240, 2.0)), "a tight experiment tolerance asks for SPH");
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(1.5));
-        assert_eq!(sph(model(&v, Some(0.5))), Some((60, 2.0)), "waves up to the roof need SPH at nx ≥ 60");
+        assert_eq!(sph(model(&v, Some(0.5))), Some((60, 1.5)), "waves up to the roof need SPH at nx ≥ 60");
     }
 }
