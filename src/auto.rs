@@ -265,6 +265,9 @@ mod tests {
         let (resolved, choice) = resolve(&s, a, 0.3);
         let picked = (resolved.method, resolved.sph.nx, resolved.delta.smoothing_ratio, resolved.sph.cfl);
         assert_eq!(picked, (Method::Delta, 60, 2.0, 1.5), "{choice:?}");
+        // At 0.2, nx = 120 (0.169).
+        let (tighter, _) = resolve(&s, a, 0.2);
+        assert_eq!((tighter.sph.nx, tighter.delta.smoothing_ratio), (120, 2.0));
         let choice = choice.unwrap();
         assert!((0.64..0.69).contains(&choice.linear_error) && !choice.reason.contains("roof"), "{choice:?}");
         let violent = kobe.scaled(3.0);

@@ -221,9 +221,9 @@ impl Plan {
     /// period error falls with h/Δx: README, *Accuracy*). The whole KOBE record is run against
     /// delta at its defaults at nx = 240 (h = 2Δx, CFL 1.5), so that its nx = 30, 60 and 120 runs
     /// show its convergence; delta at nx = 120, h = 1.5Δx (CFL 1) is run beside them, to show that
-    /// 1.5Δx does not converge to it. (The reference was nx = 120 at h = 2.5Δx, CFL 1, until a
-    /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 3 CPU
-    /// hours (AMD EPYC; the record case alone 1.7 hours, its reference ≈ 50 minutes). Seed at
+    /// 1.5Δx approaches it only slowly. (The reference was nx = 120 at h = 2.5Δx, CFL 1, until a
+    /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 2.5
+    /// CPU hours (AMD EPYC; the record case alone 1.4 hours, its reference ≈ 50 minutes). Seed at
     /// nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
