@@ -18,7 +18,7 @@
 //!    prediction is ≤ tolerance: `linear`.
 //! 4. Else `delta` with adaptive Δt in the first of [`DELTA_CANDIDATES`] (cheapest first) whose
 //!    error is ≤ tolerance (the most accurate if none is), and at least nx = 60 when the roof is
-//!    hit. `auto` sets nx, h/Δx and the time step (adaptive, the candidate's CFL number); the
+//!    hit. `auto` sets nx, h/Δx and the time step (adaptive, at [`Method::working_cfl`]); the
 //!    scene's other settings (stiffness, diffusion, integrator) stay the user's, and the table's
 //!    errors hold for the defaults it was measured with (k = 200, symplectic Euler).
 
@@ -29,16 +29,14 @@ use crate::scene::{Method, Scene, TimeStepPolicy};
 /// fill: the factor holds for records of that length and kind, and the rule says so in the README.
 pub const LINEAR_RECORD_FACTOR: f64 = 4.60;
 
-/// A `delta` configuration that `auto` can choose (adaptive Δt), with what the record case
-/// measured for it.
+/// A `delta` configuration that `auto` can choose (adaptive Δt at [`Method::working_cfl`], the CFL
+/// of every run the table is measured from), with what the record case measured for it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Candidate {
     /// Particles along the tank length.
     pub nx: usize,
     /// Smoothing length over particle spacing, h/Δx (the scene's `delta.smoothing_ratio`).
     pub smoothing_ratio: f64,
-    /// CFL number of the adaptive step (the scene's `sph.cfl`).
-    pub cfl: f64,
     /// Record error: the larger NRMS error of η_left and F_x against the reference (for the
     /// reference itself, its own error as extrapolated).
     pub error: f64,
@@ -58,11 +56,11 @@ pub struct Candidate {
 /// The errors of the others are as measured against the reference, which overstates them by its
 /// own error if the two are independent (√(0.273² − 0.090²) = 0.258 for nx = 60).
 pub const DELTA_CANDIDATES: [Candidate; 5] = [
-    Candidate { nx: 30, smoothing_ratio: 2.0, cfl: 1.5, error: 0.427, cost: 0.249 },
-    Candidate { nx: 60, smoothing_ratio: 1.5, cfl: 1.5, error: 0.405, cost: 1.048 },
-    Candidate { nx: 60, smoothing_ratio: 2.0, cfl: 1.5, error: 0.273, cost: 1.573 },
-    Candidate { nx: 120, smoothing_ratio: 2.0, cfl: 1.5, error: 0.169, cost: 11.58 },
-    Candidate { nx: 240, smoothing_ratio: 2.0, cfl: 1.5, error: 0.090, cost: 71.0 },
+    Candidate { nx: 30, smoothing_ratio: 2.0, error: 0.427, cost: 0.249 },
+    Candidate { nx: 60, smoothing_ratio: 1.5, error: 0.405, cost: 1.048 },
+    Candidate { nx: 60, smoothing_ratio: 2.0, error: 0.273, cost: 1.573 },
+    Candidate { nx: 120, smoothing_ratio: 2.0, error: 0.169, cost: 11.58 },
+    Candidate { nx: 240, smoothing_ratio: 2.0, error: 0.090, cost: 71.0 },
 ];
 
 /// Coarsest resolution used when the liquid hits the roof.
@@ -115,7 +113,8 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
     } else {
         format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} > tolerance {tolerance:.2e}")
     };
-    let Candidate { nx, smoothing_ratio, cfl, error, .. } = candidate;
+    let Candidate { nx, smoothing_ratio, error, .. } = candidate;
+    let cfl = Method::Delta.working_cfl();
     Choice {
         method: Method::Delta,
         candidate: Some(candidate),
@@ -135,7 +134,7 @@ pub fn resolve(scene: &Scene, amplitude: f64, tolerance: f64) -> (Scene, Option<
     if let Some(c) = choice.candidate {
         s.sph.nx = c.nx;
         s.sph.time_step = TimeStepPolicy::Adaptive;
-        s.sph.cfl = c.cfl;
+        s.sph.cfl = Method::Delta.working_cfl();
         s.delta.smoothing_ratio = c.smoothing_ratio;
     }
     (s, Some(choice))
@@ -209,7 +208,6 @@ mod tests {
             .map(|m| Candidate {
                 nx: m.config.nx,
                 smoothing_ratio: m.config.smoothing_ratio,
-                cfl: m.config.cfl,
                 error: error(m),
                 cost: m.cpu / m.simulated,
             })
@@ -224,11 +222,12 @@ mod tests {
         let near = |a: f64, b: f64, tol: f64| (a / b - 1.0).abs() < tol;
         assert_eq!(listed.len(), front.len(), "{front:?}");
         for (l, f) in listed.iter().zip(&front) {
-            assert_eq!((l.nx, l.smoothing_ratio, l.cfl), (f.nx, f.smoothing_ratio, f.cfl), "{front:?}");
+            assert_eq!((l.nx, l.smoothing_ratio), (f.nx, f.smoothing_ratio), "{front:?}");
             assert!(near(l.error, f.error, 0.005) && near(l.cost, f.cost, 0.01), "{l:?} against {f:?}");
         }
         let r = Plan::full().record_reference;
-        assert_eq!((reference.nx, reference.smoothing_ratio, reference.cfl), (r.nx, r.smoothing_ratio, r.cfl));
+        let working = Method::Delta.working_cfl();
+        assert_eq!((reference.nx, reference.smoothing_ratio, working), (r.nx, r.smoothing_ratio, r.cfl));
         assert!(reference.error < front.last().unwrap().error && reference.cost > front.last().unwrap().cost);
         // Linear theory: the factor of rule 3 is its measured error over ε at KOBE's amplitude.
         let linear = record("η_left").find(|m| m.config.method == Method::Linear).unwrap();
