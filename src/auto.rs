@@ -1,6 +1,7 @@
 //! Method `auto`: model no more than the scene needs. The cheap linear model is chosen when its
 //! predicted error is below the tolerance; otherwise the cheapest `delta` SPH configuration —
-//! resolution nx and smoothing length h/Δx — whose measured error is below it.
+//! resolution nx and smoothing length h/Δx — whose measured error is below it; and when nothing
+//! reaches the tolerance, the most accurate of the two, with a reason that says so.
 //!
 //! The error is the one `slosh bench accuracy`'s record case measures — the normalised RMS error of
 //! the left-wall elevation and the net horizontal force over the whole KOBE/SHI000 record (H = 2 m),
@@ -17,10 +18,13 @@
 //!    steepness, times [`LINEAR_RECORD_FACTOR`], which puts it on the record's scale. If the
 //!    prediction is ≤ tolerance: `linear`.
 //! 4. Else `delta` with adaptive Δt in the first of [`DELTA_CANDIDATES`] (cheapest first) whose
-//!    error is ≤ tolerance (the most accurate if none is), and at least nx = 60 when the roof is
-//!    hit. `auto` sets nx, h/Δx and the time step (adaptive, at [`Method::working_cfl`]); the
-//!    scene's other settings (stiffness, diffusion, integrator) stay the user's, and the table's
-//!    errors hold for the defaults it was measured with (k = 200, symplectic Euler).
+//!    error is ≤ tolerance, at least nx = 60 when the roof is hit. `auto` sets nx, h/Δx and the
+//!    time step (adaptive, at [`Method::working_cfl`]); the scene's other settings (stiffness,
+//!    diffusion, integrator) stay the user's, and the table's errors hold for the defaults it was
+//!    measured with (k = 200, symplectic Euler).
+//! 5. If neither reaches the tolerance, the more accurate of linear theory (below the roof) and the
+//!    most accurate candidate: a tolerance the measurements cannot meet buys no cost without
+//!    accuracy, and never SPH less accurate than the linear model it replaces.
 
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
@@ -48,19 +52,16 @@ pub struct Candidate {
 /// The Pareto front of the record case's delta runs at delta's working CFL 1.5 (docs/accuracy.csv;
 /// a test checks it), cheapest first: each entry is more accurate than every cheaper configuration
 /// measured. h = 2Δx at nx = 30, 60 and 120, and h = 1.5Δx at nx = 60 (0.405 at 1.05 s/s, between
-/// h = 2Δx at nx = 30 and 60). The last entry is the reference itself, nx = 240 at h = 2Δx, whose
-/// own error is extrapolated from its family: nx = 30, 60 and 120 measure 0.427, 0.273 and 0.169
-/// in η_left, which is e = C nx^−0.74 with C = 5.2 once the reference's own C 240^−0.74 is added in
-/// quadrature (residual 0.005); C 240^−0.74 = 0.090 (F_x: first order, 0.027). Its cost is the
-/// process's CPU time less that of the runs before it in the same process, ≈ 2,900 s (±5 %).
-/// The errors of the others are as measured against the reference, which overstates them by its
-/// own error if the two are independent (√(0.273² − 0.090²) = 0.258 for nx = 60).
-pub const DELTA_CANDIDATES: [Candidate; 5] = [
+/// h = 2Δx at nx = 30 and 60). The errors are as measured against the reference, which overstates
+/// them by its own error (≈ 0.09 in η_left, extrapolated) if the two are independent
+/// (√(0.273² − 0.090²) = 0.258 for nx = 60). The reference itself (nx = 240, ≈ 70 CPU s per
+/// simulated second) is not offered: its error is an extrapolation, not a measurement, and its cost
+/// is the chart's, not a design run's; ask for it by name (method delta, nx = 240).
+pub const DELTA_CANDIDATES: [Candidate; 4] = [
     Candidate { nx: 30, smoothing_ratio: 2.0, error: 0.427, cost: 0.249 },
     Candidate { nx: 60, smoothing_ratio: 1.5, error: 0.405, cost: 1.048 },
     Candidate { nx: 60, smoothing_ratio: 2.0, error: 0.273, cost: 1.573 },
     Candidate { nx: 120, smoothing_ratio: 2.0, error: 0.169, cost: 11.58 },
-    Candidate { nx: 240, smoothing_ratio: 2.0, error: 0.090, cost: 71.0 },
 ];
 
 /// Coarsest resolution used when the liquid hits the roof.
@@ -74,6 +75,9 @@ pub struct Choice {
     pub candidate: Option<Candidate>,
     /// Predicted relative error of linear theory.
     pub linear_error: f64,
+    /// The chosen model's error (predicted for linear, measured for delta) is within the tolerance;
+    /// if not, it is the most accurate on offer (rule 5).
+    pub within_tolerance: bool,
     pub reason: String,
 }
 
@@ -94,33 +98,47 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
     let linear_error = linear_error(scene, amplitude);
     let freeboard = scene.tank.height - scene.fill_height;
     let roof = amplitude.abs() >= freeboard;
-    if !roof && linear_error <= tolerance {
-        return Choice {
-            method: Method::Linear,
-            candidate: None,
-            linear_error,
-            reason: format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} ≤ tolerance {tolerance:.2e}"),
-        };
-    }
     let min_nx = if roof { ROOF_NX } else { 0 };
-    let candidate = DELTA_CANDIDATES
-        .iter()
-        .copied()
-        .find(|c| c.nx >= min_nx && c.error <= tolerance)
-        .unwrap_or(DELTA_CANDIDATES[DELTA_CANDIDATES.len() - 1]);
+    let mut offered = DELTA_CANDIDATES.iter().copied().filter(|c| c.nx >= min_nx);
+    let sph = offered.clone().find(|c| c.error <= tolerance);
+    let best = offered.next_back().expect("candidates at the roof's resolution");
+    let (candidate, within_tolerance) = if !roof && linear_error <= tolerance {
+        (None, true)
+    } else if let Some(c) = sph {
+        (Some(c), true)
+    } else if !roof && linear_error <= best.error {
+        (None, false)
+    } else {
+        (Some(best), false)
+    };
     let why = if roof {
         format!("amplitude {amplitude:.3} m reaches the roof (freeboard {freeboard:.3} m)")
     } else {
-        format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} > tolerance {tolerance:.2e}")
+        let cmp = if linear_error <= tolerance { '≤' } else { '>' };
+        format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} {cmp} tolerance {tolerance:.2e}")
     };
-    let Candidate { nx, smoothing_ratio, error, .. } = candidate;
-    let cfl = Method::Delta.working_cfl();
-    Choice {
-        method: Method::Delta,
-        candidate: Some(candidate),
-        linear_error,
-        reason: format!("{why}; delta at nx = {nx}, h = {smoothing_ratio}Δx, CFL {cfl} (record error {error:.1e})"),
-    }
+    let (method, what) = match candidate {
+        None => (Method::Linear, "linear".to_string()),
+        Some(Candidate { nx, smoothing_ratio, error, .. }) => {
+            let cfl = Method::Delta.working_cfl();
+            (
+                Method::Delta,
+                format!("delta at nx = {nx}, h = {smoothing_ratio}Δx, CFL {cfl} (record error {error:.1e})"),
+            )
+        }
+    };
+    let reason = match (within_tolerance, candidate) {
+        (true, _) => format!("{why}; {what}"),
+        (false, Some(_)) => {
+            format!("{why}; warning: no model on offer reaches the tolerance; the most accurate is {what}")
+        }
+        (false, None) => format!(
+            "{why}; warning: no model on offer reaches the tolerance (SPH's most accurate, nx = {}, measures {:.1e}); \
+             the most accurate is {what}",
+            best.nx, best.error
+        ),
+    };
+    Choice { method, candidate, linear_error, within_tolerance, reason }
 }
 
 /// The scene with `auto` replaced by the choice for `amplitude` and `tolerance`; other methods pass through.
@@ -176,8 +194,20 @@ mod tests {
         let picked = c.candidate.map(|c| (c.nx, c.smoothing_ratio));
         assert_eq!((c.method, picked), (Method::Delta, Some((60, 1.5))), "{c:?}");
         assert_eq!(choose(&s, 0.5, 0.5).candidate, Some(DELTA_CANDIDATES[0]));
-        // A tight tolerance asks for the most accurate candidate, the reference.
-        assert_eq!(choose(&s, 0.5, 1e-4).candidate, DELTA_CANDIDATES.last().copied());
+        assert!(choose(&s, 0.5, 0.3).within_tolerance);
+        // A tolerance nothing reaches: the most accurate candidate where linear theory is worse
+        // (A = 0.5 m: 0.68 against nx = 120's 0.169), linear theory where it is better (A = 8 cm:
+        // 0.109), and both choices say so.
+        let c = choose(&s, 0.5, 1e-4);
+        assert_eq!(c.candidate, DELTA_CANDIDATES.last().copied(), "{c:?}");
+        assert!(!c.within_tolerance && c.reason.contains("warning: no model on offer"), "{c:?}");
+        let c = choose(&s, 0.08, 0.05);
+        assert!((0.10..0.12).contains(&c.linear_error), "{c:?}");
+        assert_eq!((c.method, c.within_tolerance), (Method::Linear, false), "{c:?}");
+        assert!(c.reason.contains("warning") && c.reason.contains("the most accurate is linear"), "{c:?}");
+        // At the roof linear theory is not on offer, however small its predicted error.
+        let c = choose(&Scene { fill_height: 2.9, ..s.clone() }, 0.11, 1e-4);
+        assert_eq!((c.method, c.candidate), (Method::Delta, DELTA_CANDIDATES.last().copied()), "{c:?}");
     }
 
     /// `DELTA_CANDIDATES` are the Pareto front of the chart's record panel (docs/accuracy.csv) and
@@ -218,17 +248,14 @@ mod tests {
             .into_iter()
             .map(|p| *measured.iter().find(|c| (c.cost, c.error) == p).expect("a point of the runs"))
             .collect();
-        let (reference, listed) = DELTA_CANDIDATES.split_last().unwrap();
         let near = |a: f64, b: f64, tol: f64| (a / b - 1.0).abs() < tol;
-        assert_eq!(listed.len(), front.len(), "{front:?}");
-        for (l, f) in listed.iter().zip(&front) {
+        assert_eq!(DELTA_CANDIDATES.len(), front.len(), "{front:?}");
+        for (l, f) in DELTA_CANDIDATES.iter().zip(&front) {
             assert_eq!((l.nx, l.smoothing_ratio), (f.nx, f.smoothing_ratio), "{front:?}");
             assert!(near(l.error, f.error, 0.005) && near(l.cost, f.cost, 0.01), "{l:?} against {f:?}");
         }
-        let r = Plan::full().record_reference;
-        let working = Method::Delta.working_cfl();
-        assert_eq!((reference.nx, reference.smoothing_ratio, working), (r.nx, r.smoothing_ratio, r.cfl));
-        assert!(reference.error < front.last().unwrap().error && reference.cost > front.last().unwrap().cost);
+        // The errors are against the plan's reference, which runs at the same working CFL.
+        assert_eq!(Plan::full().record_reference.cfl, Method::Delta.working_cfl());
         // Linear theory: the factor of rule 3 is its measured error over ε at KOBE's amplitude.
         let linear = record("η_left").find(|m| m.config.method == Method::Linear).unwrap();
         let kobe = crate::records::read(&root.join("records/KOBE_SHI000.csv"), None).unwrap();

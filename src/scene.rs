@@ -53,7 +53,8 @@ pub enum Method {
     /// hydrostatic ghost pressure and no gap, symplectic time integration.
     Delta,
     /// Chosen from the expected wave amplitude and a tolerance (see `slosh::auto`): `linear` when
-    /// its predicted error is small enough, else `delta` at a sufficient resolution and h/Δx.
+    /// its predicted error is small enough, else `delta` at a sufficient resolution and h/Δx (the
+    /// more accurate of the two when neither is).
     Auto,
 }
 
@@ -244,7 +245,9 @@ pub enum Integrator {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AutoSettings {
-    /// Relative error the chosen model may have (an FMU uses the experiment's tolerance if given).
+    /// Relative error the chosen model may have, on the scale of the record case's NRMS error (an FMU
+    /// uses the experiment's tolerance if given). 0.2 by default: the tightest that a measured SPH
+    /// configuration meets on the record (nx = 120, 0.169).
     pub tolerance: f64,
     /// Expected wave amplitude at the walls [m], when no record is at hand to predict it (FMU).
     pub expected_amplitude: f64,
@@ -252,7 +255,7 @@ pub struct AutoSettings {
 
 impl Default for AutoSettings {
     fn default() -> Self {
-        AutoSettings { tolerance: 0.05, expected_amplitude: 0.1 }
+        AutoSettings { tolerance: 0.2, expected_amplitude: 0.1 }
     }
 }
 

@@ -250,7 +250,8 @@ fn free_decay_starts_from_the_first_mode_without_base_motion() {
 }
 
 /// `--method auto` picks the linear model for a weak excitation and SPH for a steep wave (a free decay
-/// from 0.25 m: predicted linear error 7 %).
+/// from 0.25 m: predicted linear error 0.34, above the default tolerance 0.2); a tolerance out of
+/// every model's reach is a warning that `--quiet` does not hide.
 #[test]
 fn auto_picks_linear_for_weak_and_sph_for_violent_motion() {
     let dir = workdir("auto");
@@ -264,4 +265,11 @@ fn auto_picks_linear_for_weak_and_sph_for_violent_motion() {
     assert!(stderr(&violent).contains("method auto → delta"), "{}", stderr(&violent));
     let (_, rows) = read_csv(&dir.join("violent.csv"));
     assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
+    let args = ["run", "--method", "auto", "--free-decay", "0.25", "--duration", "0.05", "--quiet"];
+    let tight = slosh(&dir, &[&args[..], &["--tolerance", "0.01", "--out", "tight.csv"]].concat());
+    assert!(tight.status.success(), "{}", stderr(&tight));
+    let said = stderr(&tight);
+    assert!(said.contains("warning: no model on offer") && said.contains("nx = 120"), "{said}");
+    let quiet = slosh(&dir, &[&args[..], &["--out", "quiet.csv"]].concat());
+    assert!(quiet.status.success() && stderr(&quiet).is_empty(), "{}", stderr(&quiet));
 }

@@ -66,7 +66,7 @@ pub struct RunArgs {
     /// Model of the liquid
     #[arg(long)]
     method: Option<Method>,
-    /// Relative error allowed to method auto's choice [default: the scene's auto.tolerance, 0.05]
+    /// Relative error allowed to method auto's choice [default: the scene's auto.tolerance, 0.2]
     #[arg(long, value_name = "REL")]
     tolerance: Option<f64>,
     /// Still-water depth H [m]
@@ -233,7 +233,8 @@ fn plan(args: &RunArgs) -> Result<Plan, Failure> {
             None => slosh::auto::linear_peak(&scene, &|t| args.scale * excitation.acceleration(t), duration)?,
         };
         let (resolved, choice) = slosh::auto::resolve(&scene, amplitude, scene.auto.tolerance);
-        if let (Some(choice), false) = (choice, args.quiet) {
+        // The choice is progress (--quiet hides it), unless it could not meet the tolerance.
+        if let Some(choice) = choice.filter(|c| !args.quiet || !c.within_tolerance) {
             eprintln!("method auto → {}: {}", resolved.method.name(), choice.reason);
         }
         scene = resolved;

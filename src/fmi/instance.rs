@@ -210,7 +210,12 @@ impl<M: FmuModel> Instance<M> {
         self.require(&[InitializationMode])?;
         self.ensure_model()?;
         self.state.phase = StepComplete;
-        self.logger.log(super::logger::OK, &format!("initialised at t = {} s", self.state.time));
+        let note = self.state.model.as_ref().and_then(M::setup_note);
+        let (status, note) = match note {
+            Some(n) => (if n.warning { super::logger::WARNING } else { super::logger::OK }, format!(": {}", n.message)),
+            None => (super::logger::OK, String::new()),
+        };
+        self.logger.log(status, &format!("initialised at t = {} s{note}", self.state.time));
         Ok(())
     }
 

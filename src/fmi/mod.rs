@@ -21,4 +21,4 @@ pub mod package;
 pub mod tank;
 pub mod variables;
 
-pub use model::{FmuModel, Inputs, ModelError, ModelInfo, StepFailure};
+pub use model::{FmuModel, Inputs, ModelError, ModelInfo, SetupNote, StepFailure};

@@ -81,4 +81,17 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
     fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure>;
     /// The values of the outputs, in the order they appear in the table.
     fn outputs(&self) -> Vec<f64>;
+    /// What the shim logs when initialisation mode is left: how the model set itself up from the
+    /// parameters (such as a choice it made for them), if there is anything to say.
+    fn setup_note(&self) -> Option<SetupNote> {
+        None
+    }
+}
+
+/// A line for the log about how a model set itself up; a warning when the parameters asked for
+/// something the model could not give (it still runs, with the nearest it can).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct SetupNote {
+    pub warning: bool,
+    pub message: String,
 }

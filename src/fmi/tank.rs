@@ -3,7 +3,7 @@
 //! Parameter names are the scene's dotted field paths (`tank.length`, `sph.nx`, …), so that a
 //! [`crate::scene::SceneError`] names the FMU variable to fix. Start values are [`Scene::default`]'s.
 
-use super::model::{Experiment, FmuModel, Inputs, ModelError, ModelInfo, StepFailure};
+use super::model::{Experiment, FmuModel, Inputs, ModelError, ModelInfo, SetupNote, StepFailure};
 use super::variables::{Enumeration, Kind, Value, ValueRef, Values, Variable};
 use crate::model::{Model, Outputs, TankModel};
 use crate::output::vtk::VtkSeries;
@@ -186,7 +186,9 @@ it): an invalid scene is fmi2Error, with the field, the value and the allowed ra
 are the scene file's field paths.</li>
 <li>Method <code>auto</code> chooses the linear model when its predicted error for waves of
 <code>auto.expected_amplitude</code> is below the tolerance (the one of fmi2SetupExperiment if defined, else
-<code>auto.tolerance</code>), else the delta SPH scheme at the cheapest measured resolution and h/Δx within it; the output
+<code>auto.tolerance</code>), else the delta SPH scheme at the cheapest measured resolution and h/Δx within it,
+and the more accurate of the two when neither reaches the tolerance. Its choice is logged when initialisation mode is
+left (with debug logging on), as a warning if the tolerance was out of reach; the output
 <code>particles</code> is 0 when it chose the linear model.</li>
 <li>With <code>vtk.folder</code> set (SPH methods), particle snapshots for ParaView are written there at the
 start and at the first communication point at or after every <code>vtk.interval</code>, with
@@ -206,6 +208,8 @@ pub struct TankFmu {
     /// FMU time [s] at which the model's clock is 0.
     start_time: f64,
     snapshots: Option<Snapshots>,
+    /// What method `auto` chose and why (None for the other methods).
+    auto: Option<SetupNote>,
 }
 
 /// Particle snapshots at the first communication point at or after each multiple of `interval`.
@@ -276,7 +280,11 @@ impl FmuModel for TankFmu {
         scene.validate().map_err(|e| ModelError(crate::Error::from(e).to_string()))?;
         // Method auto plans for the expected amplitude, within the master's tolerance if it gave one.
         let tolerance = experiment.tolerance.unwrap_or(scene.auto.tolerance);
-        let (scene, _) = crate::auto::resolve(&scene, scene.auto.expected_amplitude, tolerance);
+        let (scene, choice) = crate::auto::resolve(&scene, scene.auto.expected_amplitude, tolerance);
+        let auto = choice.map(|c| SetupNote {
+            warning: !c.within_tolerance,
+            message: format!("method auto → {}: {}", scene.method.name(), c.reason),
+        });
         let model = Model::new(&scene).map_err(|e| ModelError(e.to_string()))?;
         let (folder, interval) = (values.string(vr::VTK_FOLDER)?, values.real(vr::VTK_INTERVAL)?);
         let snapshots = if folder.is_empty() {
@@ -292,7 +300,7 @@ impl FmuModel for TankFmu {
             s.take(&model).map_err(ModelError)?;
             Some(s)
         };
-        Ok(TankFmu { model, start_time: experiment.start_time, snapshots })
+        Ok(TankFmu { model, start_time: experiment.start_time, snapshots, auto })
     }
 
     fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
@@ -312,6 +320,10 @@ impl FmuModel for TankFmu {
         let mut o = self.model.outputs();
         o.eta_probes.resize(MAX_PROBES, 0.0);
         o.values()
+    }
+
+    fn setup_note(&self) -> Option<SetupNote> {
+        self.auto.clone()
     }
 }
 
@@ -402,18 +414,26 @@ mod tests {
         let (t, mut v) = start_values();
         set(&t, &mut v, "method", Value::Integer(item(&Method::Auto)));
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(0.02));
-        let model = |v: &[Value], tolerance| {
-            TankFmu::initialize(Values { table: &t, slots: v }, Experiment { start_time: 0.0, tolerance })
-                .unwrap()
-                .model
+        let fmu = |v: &[Value], tolerance| {
+            TankFmu::initialize(Values { table: &t, slots: v }, Experiment { start_time: 0.0, tolerance }).unwrap()
         };
+        let model = |v: &[Value], tolerance| fmu(v, tolerance).model;
         // The SPH model's resolution and h/Δx, as `auto` chose them (see `auto::DELTA_CANDIDATES`).
         let sph = |m: Model| match m {
             Model::Linear(_) => None,
             Model::Sph(s) => Some((s.scene().sph.nx, s.scene().delta.smoothing_ratio)),
         };
         assert_eq!(sph(model(&v, None)), None, "linear");
-        assert_eq!(sph(model(&v, Some(1e-4))), Some((240, 2.0)), "a tight experiment tolerance asks for SPH");
+        // A tolerance nothing reaches: linear theory, the most accurate at 2 cm (predicted 0.03),
+        // and SPH's most accurate (nx = 120) at 0.5 m; both logged as warnings.
+        let tight = fmu(&v, Some(1e-4));
+        let note = tight.setup_note().unwrap();
+        assert!(note.warning && note.message.starts_with("method auto → linear"), "{note:?}");
+        assert_eq!(sph(tight.model), None);
+        set(&t, &mut v, "auto.expected_amplitude", Value::Real(0.5));
+        assert_eq!(sph(model(&v, Some(1e-4))), Some((120, 2.0)), "a tight experiment tolerance, large waves");
+        let note = fmu(&v, None).setup_note().unwrap();
+        assert!(!note.warning && note.message.contains("nx = 120"), "the default tolerance 0.2: {note:?}");
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(1.5));
         assert_eq!(sph(model(&v, Some(0.5))), Some((60, 1.5)), "waves up to the roof need SPH at nx ≥ 60");
     }

@@ -18,6 +18,8 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
     fmi2Discard,
     fmi2Error,
+    fmi2OK,
+    fmi2Warning,
 )
 from fmpy.fmi1 import FMICallException
 from fmpy.logging import addLoggerProxy
@@ -225,6 +227,31 @@ def test_wrong_order_and_bad_values_are_errors_and_the_process_survives(slave):
     slave.start()
     assert len(slave.step(0.0, 0.01, 0.1)) == len(outputs_of(slave.md))
     assert all(category == "logStatusError" for status, category, _ in slave.messages if status >= fmi2Discard)
+
+
+def test_auto_logs_its_choice_and_warns_when_the_tolerance_is_out_of_reach(md, unzipdir):
+    """Method auto says what it chose when initialisation ends; a tolerance from fmi2SetupExperiment
+    that no model reaches is a warning (the most accurate model still runs), the default is not."""
+    method = next(t for t in md.typeDefinitions if t.name == "Method")
+    auto = 1 + [i.name for i in method.items].index("auto")
+    for tolerance, status, texts in [
+        (None, fmi2OK, ["method auto → linear: amplitude 0.020 m", "≤ tolerance 2.00e-1; linear"]),
+        (1e-4, fmi2Warning, ["method auto → linear", "warning: no model on offer reaches the tolerance"]),
+    ]:
+        s = Slave(md, unzipdir)
+        try:
+            s.fmu.setDebugLogging(True, [])
+            s.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
+            s.fmu.enterInitializationMode()
+            s.fmu.setInteger([s.vr["method"]], [auto])
+            s.fmu.setReal([s.vr["auto.expected_amplitude"]], [0.02])
+            s.fmu.exitInitializationMode()
+            got_status, _, message = s.messages[-1]
+            assert got_status == status and message.startswith("initialised at t = 0 s"), s.messages
+            assert all(t in message for t in texts), message
+            assert len(s.step(0.0, 0.01, 0.1)) == len(outputs_of(md))
+        finally:
+            s.close()
 
 
 def test_two_instances_with_different_fills_give_their_own_results(md, unzipdir, library_run):
