@@ -23,8 +23,8 @@
 //!    diffusion, integrator) stay the user's, and the table's errors hold for the defaults it was
 //!    measured with (k = 200, symplectic Euler).
 //! 5. If neither reaches the tolerance, the more accurate of linear theory (below the roof) and the
-//!    most accurate candidate: a tolerance the measurements cannot meet buys no cost without
-//!    accuracy, and never SPH less accurate than the linear model it replaces.
+//!    most accurate candidate: no cost is spent on a tolerance that nothing measured meets, and
+//!    SPH never replaces a linear model that is more accurate than it.
 
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
@@ -41,8 +41,7 @@ pub struct Candidate {
     pub nx: usize,
     /// Smoothing length over particle spacing, h/Δx (the scene's `delta.smoothing_ratio`).
     pub smoothing_ratio: f64,
-    /// Record error: the larger NRMS error of η_left and F_x against the reference (for the
-    /// reference itself, its own error as extrapolated).
+    /// Record error: the larger NRMS error of η_left and F_x against the reference.
     pub error: f64,
     /// CPU seconds per simulated second on one thread (the record case's run, with two benchmark
     /// processes sharing the machine: 1.5–2× an idle machine's figure).
@@ -95,6 +94,7 @@ fn stokes_correction(scene: &Scene, amplitude: f64) -> f64 {
 
 /// Applies the rule to an expected wall amplitude [m] and a relative tolerance.
 pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
+    debug_assert!(amplitude.is_finite() && tolerance > 0.0, "amplitude {amplitude}, tolerance {tolerance}");
     let linear_error = linear_error(scene, amplitude);
     let freeboard = scene.tank.height - scene.fill_height;
     let roof = amplitude.abs() >= freeboard;
@@ -115,7 +115,7 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
         format!("amplitude {amplitude:.3} m reaches the roof (freeboard {freeboard:.3} m)")
     } else {
         let cmp = if linear_error <= tolerance { '≤' } else { '>' };
-        format!("amplitude {amplitude:.3} m: linear error {linear_error:.2e} {cmp} tolerance {tolerance:.2e}")
+        format!("amplitude {amplitude:.3} m: linear error {linear_error:.3e} {cmp} tolerance {tolerance:.3e}")
     };
     let (method, what) = match candidate {
         None => (Method::Linear, "linear".to_string()),
@@ -205,13 +205,20 @@ mod tests {
         assert!((0.10..0.12).contains(&c.linear_error), "{c:?}");
         assert_eq!((c.method, c.within_tolerance), (Method::Linear, false), "{c:?}");
         assert!(c.reason.contains("warning") && c.reason.contains("the most accurate is linear"), "{c:?}");
-        // At the roof linear theory is not on offer, however small its predicted error.
-        let c = choose(&Scene { fill_height: 2.9, ..s.clone() }, 0.11, 1e-4);
+        // At the roof linear theory is not on offer, however small its predicted error: not within
+        // the tolerance (0.135 ≤ 0.2), nor as the more accurate (0.135 < 0.169).
+        let roof = Scene { fill_height: 2.9, ..s.clone() };
+        let c = choose(&roof, 0.11, 0.2);
+        assert!(c.linear_error < 0.14 && c.reason.contains("reaches the roof"), "{c:?}");
+        assert_eq!(
+            (c.method, c.candidate, c.within_tolerance),
+            (Method::Delta, DELTA_CANDIDATES.last().copied(), true)
+        );
+        let c = choose(&roof, 0.11, 1e-4);
         assert_eq!((c.method, c.candidate), (Method::Delta, DELTA_CANDIDATES.last().copied()), "{c:?}");
     }
 
-    /// `DELTA_CANDIDATES` are the Pareto front of the chart's record panel (docs/accuracy.csv) and
-    /// end with its reference, and linear theory's measured record error is its predicted one at
+    /// `DELTA_CANDIDATES` are the Pareto front of the chart's record panel (docs/accuracy.csv), and linear theory's measured record error is its predicted one at
     /// KOBE's amplitude: `auto` and the chart cannot drift apart.
     #[test]
     fn candidates_are_the_record_panel_pareto_front() {

@@ -246,8 +246,8 @@ pub enum Integrator {
 #[serde(deny_unknown_fields, default)]
 pub struct AutoSettings {
     /// Relative error the chosen model may have, on the scale of the record case's NRMS error (an FMU
-    /// uses the experiment's tolerance if given). 0.2 by default: the tightest that a measured SPH
-    /// configuration meets on the record (nx = 120, 0.169).
+    /// uses the experiment's tolerance if given). 0.2 by default: a round figure just above the most
+    /// accurate measured SPH configuration's record error (nx = 120, 0.169), so that it is met.
     pub tolerance: f64,
     /// Expected wave amplitude at the walls [m], when no record is at hand to predict it (FMU).
     pub expected_amplitude: f64,

@@ -1,4 +1,5 @@
-//! The one-FMU shortcut: the support FMU driven from a CSV of inputs, against the library model.
+//! The one-FMU shortcut: the support FMU driven from a CSV of inputs, against the library model; and
+//! an FMU's warning passed on to the user.
 
 mod common_cosim;
 
@@ -56,4 +57,21 @@ fn a_column_that_is_not_an_input_is_refused() {
     let o = options(dir.path(), "time,a_g\n0,1\n", &["stiffnes=1"]);
     let e = run_fmu(&o, false).unwrap_err().to_string();
     assert!(e.contains("fmu.slosh_support.parameters.stiffnes") && e.contains("has no variable `stiffnes`"), "{e}");
+}
+
+/// A call that returns fmi2Warning says why on stderr, debug logging or not: here the tank FMU's
+/// method auto, asked for a tolerance no model reaches, runs its most accurate SPH and warns.
+#[test]
+fn an_fmu_warning_reaches_stderr() {
+    let dir = scratch("warning");
+    let out = dir.path().join("out.csv");
+    let tank = fmus().tank.to_str().unwrap().to_string();
+    let params = ["method=auto", "auto.tolerance=0.01", "auto.expected_amplitude=0.5"];
+    let mut args = vec!["cosim", &tank, "--stop", "0.02", "--step", "0.01", "--quiet", "--out", out.to_str().unwrap()];
+    args.extend(params.iter().flat_map(|p| ["--param", p]));
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_slosh")).args(&args).output().unwrap();
+    let said = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{said}");
+    assert!(said.contains("[logStatusWarning] fmi2ExitInitializationMode") && said.contains("nx = 120"), "{said}");
+    assert_eq!(read_csv(&out).1.len(), 3, "the run went on: t = 0, 0.01, 0.02");
 }

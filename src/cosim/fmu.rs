@@ -267,7 +267,8 @@ fn load(so: &Path, d: &ModelDescription) -> Result<Binary, FmuError> {
 pub struct Instance {
     pub name: String,
     pub description: Arc<ModelDescription>,
-    /// Debug logging is on: the messages of successful calls are printed to stderr too.
+    /// Debug logging is on: the messages of successful calls are printed to stderr too (those of
+    /// calls that return fmi2Warning always are).
     echo: bool,
     component: Component,
     binary: Arc<Binary>,
@@ -287,7 +288,7 @@ impl Instance {
     fn check(&self, function: &'static str, status: Status) -> Result<(), FmuError> {
         let messages = self.log.take();
         if status <= 1 {
-            if self.echo {
+            if self.echo || status == 1 {
                 for m in &messages {
                     eprintln!("{}: {m}", self.name);
                 }

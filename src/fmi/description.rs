@@ -8,7 +8,7 @@ use std::fmt::Write;
 /// Log categories the shim declares and honours in `fmi2SetDebugLogging`, with their meaning.
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
     ("logStatusError", "Calls that failed (always reported)"),
-    ("logStatusWarning", "Calls that succeeded with a warning"),
+    ("logStatusWarning", "Calls that succeeded with a warning (always reported)"),
     ("logAll", "All messages, including information on instantiation, initialisation and steps"),
 ];
 
@@ -239,8 +239,8 @@ fmi2GetRealStatus(fmi2LastSuccessfulTime) reports, outputs are those of that sta
 fmi2GetBooleanStatus(fmi2Terminated) is true.</li>
 <li>FMU state can be got, set and serialised (JSON, tied to the GUID); restoring and continuing gives bitwise
 the uninterrupted run. Many instances may live in one process and in different threads.</li>
-<li>Log categories: logStatusError (failures, always reported), logStatusWarning, logAll (information), as
-selected by fmi2SetDebugLogging.</li>
+<li>Log categories: logStatusError (failures) and logStatusWarning (calls that return fmi2Warning), always
+reported; logAll (information), as selected by fmi2SetDebugLogging.</li>
 <li>Not provided: directional derivatives, output derivatives, asynchronous steps (fmi2CancelStep is an
 error; fmi2GetStatus, fmi2GetIntegerStatus and fmi2GetStringStatus return fmi2Discard).</li>
 </ul>

@@ -2,7 +2,7 @@
 //! call, and the FMU state. Plain safe Rust; [`super::abi`] turns C pointers into the slices used here.
 
 use super::description::guid;
-use super::logger::{DISCARD, ERROR, Logger, Status};
+use super::logger::{DISCARD, ERROR, Logger, Status, WARNING};
 use super::model::{Experiment, FmuModel, Inputs, StepFailure};
 use super::variables::{BaseType, Causality, Table, Value, ValueRef, Values, check_value};
 use serde::{Deserialize, Serialize};
@@ -42,7 +42,8 @@ const READABLE: &[Phase] = &[InitializationMode, StepComplete, StepFailed, Termi
 const ANY_STATE: &[Phase] = &[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error];
 const STATUS_QUERY: &[Phase] = &[StepComplete, StepFailed, Terminated];
 
-/// Why a call failed: the status to return and the message to log.
+/// Why a call did not simply succeed (fmi2Warning, fmi2Discard, fmi2Error): the status to return and the
+/// message to log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
     pub status: Status,
@@ -55,6 +56,10 @@ impl Failure {
     }
     fn discard(message: impl Into<String>) -> Failure {
         Failure { status: DISCARD, message: message.into() }
+    }
+    /// A call that did what it was asked, but not all of it as asked: fmi2Warning, logged.
+    fn warning(message: impl Into<String>) -> Failure {
+        Failure { status: WARNING, message: message.into() }
     }
 }
 
@@ -210,12 +215,12 @@ impl<M: FmuModel> Instance<M> {
         self.require(&[InitializationMode])?;
         self.ensure_model()?;
         self.state.phase = StepComplete;
-        let note = self.state.model.as_ref().and_then(M::setup_note);
-        let (status, note) = match note {
-            Some(n) => (if n.warning { super::logger::WARNING } else { super::logger::OK }, format!(": {}", n.message)),
-            None => (super::logger::OK, String::new()),
-        };
-        self.logger.log(status, &format!("initialised at t = {} s{note}", self.state.time));
+        let initialised = format!("initialised at t = {} s", self.state.time);
+        match self.state.model.as_ref().and_then(M::setup_note) {
+            Some(n) if n.warning => return Err(Failure::warning(format!("{initialised}: {}", n.message))),
+            Some(n) => self.logger.log(super::logger::OK, &format!("{initialised}: {}", n.message)),
+            None => self.logger.log(super::logger::OK, &initialised),
+        }
         Ok(())
     }
 

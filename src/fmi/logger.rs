@@ -74,15 +74,11 @@ impl Logger {
         Ok(())
     }
 
-    /// Whether a message of this status is passed on: failures (error, discard) always, so that a
-    /// failing call always says why; warnings and information only with debug logging on and their
-    /// category (or `logAll`) selected.
+    /// Whether a message of this status is passed on: warnings and failures always, so that a call
+    /// that returns fmi2Warning or worse always says why (FMI 2.0 §2.1.3 expects the message shown);
+    /// information only with debug logging on and `logAll` selected.
     fn passes(&self, status: Status) -> bool {
-        match status {
-            s if s >= DISCARD => true,
-            WARNING => self.on && (self.selected[1] || self.selected[2]),
-            _ => self.on && self.selected[2],
-        }
+        status >= WARNING || (self.on && self.selected[2])
     }
 
     pub fn log(&self, status: Status, message: &str) {
@@ -112,7 +108,7 @@ mod tests {
     #[test]
     fn categories_select_what_passes() {
         let mut l = Logger::new(None, std::ptr::null_mut(), "i", false);
-        assert!(l.passes(ERROR) && l.passes(DISCARD) && !l.passes(WARNING) && !l.passes(OK));
+        assert!(l.passes(ERROR) && l.passes(DISCARD) && l.passes(WARNING) && !l.passes(OK));
         l.set_debug_logging(true, &[]).unwrap();
         assert!(l.passes(WARNING) && l.passes(OK));
         l.set_debug_logging(true, &["logStatusWarning".into()]).unwrap();
@@ -120,5 +116,7 @@ mod tests {
         let e = l.set_debug_logging(true, &["logEverything".into()]).unwrap_err();
         assert!(e.contains("logEverything") && e.contains("logAll"), "{e}");
         assert!(l.passes(WARNING) && !l.passes(OK), "a refused call changes nothing");
+        l.set_debug_logging(false, &[]).unwrap();
+        assert!(l.passes(WARNING) && !l.passes(OK), "a warning is reported with debug logging off");
     }
 }

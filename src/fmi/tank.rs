@@ -169,8 +169,9 @@ fn variables() -> Vec<Variable> {
 const DOCUMENTATION: &str = r#"
 <h2>What it computes</h2>
 <p>Liquid in a rigid rectangular tank (2-D in x–y, forces for the out-of-plane width <code>tank.width</code>)
-under the horizontal base acceleration <code>a_x</code>, with the linear modal model (<code>method = linear</code>)
-or the SPH scheme of Güray &amp; Yazıcı (2015) (<code>method = seed</code>).</p>
+under the horizontal base acceleration <code>a_x</code>, with the linear modal model (<code>method = linear</code>),
+the SPH scheme of Güray &amp; Yazıcı (2015) (<code>method = seed</code>), the δ-SPH scheme (<code>method = delta</code>),
+or whichever of linear and delta the expected wave amplitude needs (<code>method = auto</code>).</p>
 <h2>Conventions</h2>
 <ul>
 <li>Tank frame: x to the right from the left wall, y up from the bottom. <code>a_x</code> is the absolute
@@ -188,7 +189,8 @@ are the scene file's field paths.</li>
 <code>auto.expected_amplitude</code> is below the tolerance (the one of fmi2SetupExperiment if defined, else
 <code>auto.tolerance</code>), else the delta SPH scheme at the cheapest measured resolution and h/Δx within it,
 and the more accurate of the two when neither reaches the tolerance. Its choice is logged when initialisation mode is
-left (with debug logging on), as a warning if the tolerance was out of reach; the output
+left (with debug logging on and logAll selected); when the tolerance was out of reach, fmi2ExitInitializationMode
+returns fmi2Warning and logs why, whatever the logging settings (the model runs). The output
 <code>particles</code> is 0 when it chose the linear model.</li>
 <li>With <code>vtk.folder</code> set (SPH methods), particle snapshots for ParaView are written there at the
 start and at the first communication point at or after every <code>vtk.interval</code>, with
@@ -281,9 +283,10 @@ impl FmuModel for TankFmu {
         // Method auto plans for the expected amplitude, within the master's tolerance if it gave one.
         let tolerance = experiment.tolerance.unwrap_or(scene.auto.tolerance);
         let (scene, choice) = crate::auto::resolve(&scene, scene.auto.expected_amplitude, tolerance);
+        let source = if experiment.tolerance.is_some() { "fmi2SetupExperiment's" } else { "auto.tolerance's" };
         let auto = choice.map(|c| SetupNote {
             warning: !c.within_tolerance,
-            message: format!("method auto → {}: {}", scene.method.name(), c.reason),
+            message: format!("method auto → {} ({source} tolerance): {}", scene.method.name(), c.reason),
         });
         let model = Model::new(&scene).map_err(|e| ModelError(e.to_string()))?;
         let (folder, interval) = (values.string(vr::VTK_FOLDER)?, values.real(vr::VTK_INTERVAL)?);

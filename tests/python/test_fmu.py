@@ -230,25 +230,31 @@ def test_wrong_order_and_bad_values_are_errors_and_the_process_survives(slave):
 
 
 def test_auto_logs_its_choice_and_warns_when_the_tolerance_is_out_of_reach(md, unzipdir):
-    """Method auto says what it chose when initialisation ends; a tolerance from fmi2SetupExperiment
-    that no model reaches is a warning (the most accurate model still runs), the default is not."""
+    """Method auto says what it chose when initialisation ends (debug logging on); a tolerance from
+    fmi2SetupExperiment that no model reaches makes fmi2ExitInitializationMode return fmi2Warning and
+    log why even with debug logging off (the most accurate model still runs); the default does not."""
     method = next(t for t in md.typeDefinitions if t.name == "Method")
     auto = 1 + [i.name for i in method.items].index("auto")
-    for tolerance, status, texts in [
-        (None, fmi2OK, ["method auto → linear: amplitude 0.020 m", "≤ tolerance 2.00e-1; linear"]),
-        (1e-4, fmi2Warning, ["method auto → linear", "warning: no model on offer reaches the tolerance"]),
+    for logging, tolerance, status, texts in [
+        (True, None, fmi2OK, ["method auto → linear (auto.tolerance's tolerance): amplitude 0.020 m", "≤ tolerance 2.000e-1; linear"]),
+        (False, None, None, []),
+        (False, 1e-4, fmi2Warning, ["(fmi2SetupExperiment's tolerance)", "warning: no model on offer reaches the tolerance"]),
     ]:
         s = Slave(md, unzipdir)
         try:
-            s.fmu.setDebugLogging(True, [])
+            s.fmu.setDebugLogging(logging, [])
             s.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
             s.fmu.enterInitializationMode()
             s.fmu.setInteger([s.vr["method"]], [auto])
             s.fmu.setReal([s.vr["auto.expected_amplitude"]], [0.02])
-            s.fmu.exitInitializationMode()
-            got_status, _, message = s.messages[-1]
-            assert got_status == status and message.startswith("initialised at t = 0 s"), s.messages
-            assert all(t in message for t in texts), message
+            returned = s.fmu.exitInitializationMode()
+            assert returned == (fmi2OK if status is None else status), (returned, s.messages)
+            if status is None:
+                assert s.messages == [], s.messages
+            else:
+                got_status, _, message = s.messages[-1]
+                assert got_status == status and "initialised at t = 0 s" in message, s.messages
+                assert all(t in message for t in texts), message
             assert len(s.step(0.0, 0.01, 0.1)) == len(outputs_of(md))
         finally:
             s.close()
