@@ -127,16 +127,15 @@ pub fn choose(scene: &Scene, amplitude: f64, tolerance: f64) -> Choice {
             )
         }
     };
-    let reason = match (within_tolerance, candidate) {
-        (true, _) => format!("{why}; {what}"),
-        (false, Some(_)) => {
-            format!("{why}; warning: no model on offer reaches the tolerance; the most accurate is {what}")
-        }
-        (false, None) => format!(
-            "{why}; warning: no model on offer reaches the tolerance (SPH's most accurate, nx = {}, measures {:.1e}); \
-             the most accurate is {what}",
-            best.nx, best.error
-        ),
+    let reason = if within_tolerance {
+        format!("{why}; {what}")
+    } else {
+        // When linear theory wins, what the best SPH measures is the other side of the comparison.
+        let sph = match candidate {
+            None => format!(" (SPH's most accurate, nx = {}, measures {:.1e})", best.nx, best.error),
+            Some(_) => String::new(),
+        };
+        format!("{why}; warning: no model on offer reaches the tolerance{sph}; the most accurate is {what}")
     };
     Choice { method, candidate, linear_error, within_tolerance, reason }
 }
@@ -218,8 +217,9 @@ mod tests {
         assert_eq!((c.method, c.candidate), (Method::Delta, DELTA_CANDIDATES.last().copied()), "{c:?}");
     }
 
-    /// `DELTA_CANDIDATES` are the Pareto front of the chart's record panel (docs/accuracy.csv), and linear theory's measured record error is its predicted one at
-    /// KOBE's amplitude: `auto` and the chart cannot drift apart.
+    /// `DELTA_CANDIDATES` are the Pareto front of the chart's record panel (docs/accuracy.csv), and
+    /// linear theory's measured record error is its predicted one at KOBE's amplitude: `auto` and
+    /// the chart cannot drift apart.
     #[test]
     fn candidates_are_the_record_panel_pareto_front() {
         use crate::accuracy::{Plan, pareto_front, read_csv};

@@ -215,12 +215,15 @@ impl<M: FmuModel> Instance<M> {
         self.require(&[InitializationMode])?;
         self.ensure_model()?;
         self.state.phase = StepComplete;
-        let initialised = format!("initialised at t = {} s", self.state.time);
-        match self.state.model.as_ref().and_then(M::setup_note) {
-            Some(n) if n.warning => return Err(Failure::warning(format!("{initialised}: {}", n.message))),
-            Some(n) => self.logger.log(super::logger::OK, &format!("{initialised}: {}", n.message)),
-            None => self.logger.log(super::logger::OK, &initialised),
+        let note = self.state.model.as_ref().and_then(M::setup_note);
+        let mut message = format!("initialised at t = {} s", self.state.time);
+        if let Some(n) = &note {
+            message += &format!(": {}", n.message);
         }
+        if note.is_some_and(|n| n.warning) {
+            return Err(Failure::warning(message));
+        }
+        self.logger.log(super::logger::OK, &message);
         Ok(())
     }
 

@@ -42,8 +42,9 @@ pub struct Logger {
     instance: CString,
     /// Debug logging switched on (`loggingOn`).
     on: bool,
-    /// Which of [`LOG_CATEGORIES`] are selected.
-    selected: [bool; 3],
+    /// `logAll` selected (or no category named), the one category that filters anything: warnings
+    /// and failures always pass.
+    information: bool,
 }
 
 /// A NUL-free C string (interior NULs become spaces).
@@ -53,24 +54,18 @@ pub fn c_string(s: &str) -> CString {
 
 impl Logger {
     pub fn new(callback: Option<LoggerFn>, env: *mut c_void, instance: &str, on: bool) -> Logger {
-        Logger { callback, env, instance: c_string(instance), on, selected: [true; 3] }
+        Logger { callback, env, instance: c_string(instance), on, information: true }
     }
 
     /// `fmi2SetDebugLogging`: with `on` and no categories every category is selected, otherwise
     /// exactly those named. An unknown name is refused (and nothing changes).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
-        let mut selected = [categories.is_empty(); 3];
-        for c in categories {
-            match LOG_CATEGORIES.iter().position(|(name, _)| name == c) {
-                Some(i) => selected[i] = true,
-                None => {
-                    let names: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(format!("unknown log category {c:?}; the categories are {}", names.join(", ")));
-                }
-            }
+        if let Some(c) = categories.iter().find(|c| !LOG_CATEGORIES.iter().any(|(name, _)| name == c)) {
+            let names: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+            return Err(format!("unknown log category {c:?}; the categories are {}", names.join(", ")));
         }
         self.on = on;
-        self.selected = selected;
+        self.information = categories.is_empty() || categories.iter().any(|c| c == LOG_CATEGORIES[2].0);
         Ok(())
     }
 
@@ -78,7 +73,7 @@ impl Logger {
     /// that returns fmi2Warning or worse always says why (FMI 2.0 §2.1.3 expects the message shown);
     /// information only with debug logging on and `logAll` selected.
     fn passes(&self, status: Status) -> bool {
-        status >= WARNING || (self.on && self.selected[2])
+        status >= WARNING || (self.on && self.information)
     }
 
     pub fn log(&self, status: Status, message: &str) {
