@@ -51,8 +51,10 @@ pub struct Panel {
 
 const WIDTH: f64 = 960.0;
 const PANEL_HEIGHT: f64 = 210.0;
-/// Space above each panel for its title.
+/// Space above each panel for its title (and its legend, when that fits beside the title).
 const PANEL_GAP: f64 = 34.0;
+/// Height of each legend row that does not fit on the title line [px].
+const LEGEND_ROW: f64 = 16.0;
 const MARGIN_LEFT: f64 = 90.0;
 const MARGIN_RIGHT: f64 = 24.0;
 /// Space below the last panel for the x tick labels and the x-axis label.
@@ -96,7 +98,11 @@ pub fn render_with(x_label: &str, panels: &[Panel], axes: Axes) -> String {
         })
         .collect();
     let panels = &panels[..];
-    let height = panels.len() as f64 * (PANEL_HEIGHT + PANEL_GAP) + MARGIN_BOTTOM;
+    let plot_width = WIDTH - MARGIN_LEFT - MARGIN_RIGHT;
+    let legends: Vec<Legend> = panels.iter().map(|p| Legend::new(p, plot_width)).collect();
+    let height = panels.len() as f64 * (PANEL_HEIGHT + PANEL_GAP)
+        + legends.iter().map(Legend::height).sum::<f64>()
+        + MARGIN_BOTTOM;
     let mut svg = String::new();
     let _ = writeln!(
         svg,
@@ -106,13 +112,15 @@ pub fn render_with(x_label: &str, panels: &[Panel], axes: Axes) -> String {
     let _ = writeln!(svg, "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>");
     let all_points = panels.iter().flat_map(|p| &p.series).flat_map(|s| &s.points);
     let (x_axis, x_ticks) = axes.x.axis(data_range(all_points.map(|&(x, _)| x)), false);
-    for (i, panel) in panels.iter().enumerate() {
-        let top = PANEL_GAP + i as f64 * (PANEL_HEIGHT + PANEL_GAP);
+    let mut top = 0.0;
+    for (i, (panel, legend)) in panels.iter().zip(&legends).enumerate() {
+        top += PANEL_GAP + legend.height();
         let y_points = panel.series.iter().flat_map(|s| &s.points).map(|&(_, y)| y);
         let (y_axis, y_ticks) = axes.y.axis(data_range(y_points), true);
-        let frame = Frame { left: MARGIN_LEFT, top, width: WIDTH - MARGIN_LEFT - MARGIN_RIGHT, x: x_axis, y: y_axis };
+        let frame = Frame { left: MARGIN_LEFT, top, width: plot_width, x: x_axis, y: y_axis };
         let last = i + 1 == panels.len();
-        draw_panel(&mut svg, panel, &frame, &x_ticks, &y_ticks, last);
+        draw_panel(&mut svg, panel, legend, &frame, &x_ticks, &y_ticks, last);
+        top += PANEL_HEIGHT;
     }
     if !panels.is_empty() {
         let _ = writeln!(
@@ -145,13 +153,21 @@ impl Frame {
     }
 }
 
-fn draw_panel(svg: &mut String, panel: &Panel, f: &Frame, x_ticks: &Ticks, y_ticks: &Ticks, x_labels: bool) {
+fn draw_panel(
+    svg: &mut String,
+    panel: &Panel,
+    legend: &Legend,
+    f: &Frame,
+    x_ticks: &Ticks,
+    y_ticks: &Ticks,
+    x_labels: bool,
+) {
     let (right, bottom) = (f.left + f.width, f.top + PANEL_HEIGHT);
     let _ = writeln!(
         svg,
         "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"14\" font-weight=\"bold\">{}</text>",
         f.left,
-        f.top - 10.0,
+        f.top - 10.0 - legend.height(),
         escape(&panel.title)
     );
     // Grid and ticks.
@@ -251,42 +267,93 @@ fn draw_panel(svg: &mut String, panel: &Panel, f: &Frame, x_ticks: &Ticks, y_tic
         "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{PANEL_HEIGHT:.1}\" fill=\"none\" stroke=\"black\"/>",
         f.left, f.top, f.width
     );
-    draw_legend(svg, panel, right, f.top);
+    legend.draw(svg, right, f.top);
 }
 
-/// The legend, on the panel's title line, right-aligned so that it never hides data: a line sample
-/// (or a marker) and the label of each series that has a label and a point to show.
-fn draw_legend(svg: &mut String, panel: &Panel, right: f64, top: f64) {
-    /// Approximate advance of one character at font size 12 [px].
-    const CHAR: f64 = 6.8;
-    let (sample, gap) = (22.0, 16.0);
-    // Series with a colour but nothing to show, or no label, have no entry (colours stay the series').
-    let shown: Vec<(&Series, &&str)> = panel
-        .series
-        .iter()
-        .zip(COLOURS.iter().cycle())
-        .filter(|(s, _)| !s.label.is_empty() && s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite()))
-        .collect();
-    let widths: Vec<f64> = shown.iter().map(|(s, _)| sample + 5.0 + CHAR * s.label.chars().count() as f64).collect();
-    let mut x = right - widths.iter().sum::<f64>() - gap * widths.len().saturating_sub(1) as f64;
-    let y = top - 14.0;
-    for ((series, colour), width) in shown.into_iter().zip(&widths) {
-        match series.style {
-            Style::Line => {
-                let _ = writeln!(
-                    svg,
-                    "<line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"{colour}\" stroke-width=\"2\"/>",
-                    x + sample
-                );
-            }
-            Style::Markers => {
-                let _ =
-                    writeln!(svg, "<circle cx=\"{:.1}\" cy=\"{y:.1}\" r=\"3.5\" fill=\"{colour}\"/>", x + 0.5 * sample);
+/// Approximate advance of one character [px]: at font size 12, and of the 14 px bold panel title.
+const CHAR: f64 = 6.8;
+const TITLE_CHAR: f64 = 8.6;
+
+/// A panel's legend: a line sample (or a marker) and the label of each series that has a label and
+/// a point to show, in rows right-aligned to the plot area so that it never hides data. All on the
+/// title line when they fit beside the title; else in as many rows as they need below it, the
+/// panel moved down to make room (the accuracy chart has a dozen runs).
+struct Legend<'a> {
+    /// The entries shown: series, colour and width [px].
+    entries: Vec<(&'a Series, &'static str, f64)>,
+    /// Entry indices per row, in order.
+    rows: Vec<std::ops::Range<usize>>,
+    on_title_line: bool,
+}
+
+impl<'a> Legend<'a> {
+    const SAMPLE: f64 = 22.0;
+    const GAP: f64 = 16.0;
+
+    fn new(panel: &'a Panel, width: f64) -> Legend<'a> {
+        // Series with a colour but nothing to show, or no label, have no entry (colours stay the series').
+        let entries: Vec<(&Series, &str, f64)> = panel
+            .series
+            .iter()
+            .zip(COLOURS.iter().cycle())
+            .filter(|(s, _)| !s.label.is_empty() && s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite()))
+            .map(|(s, &c)| (s, c, Self::SAMPLE + 5.0 + CHAR * s.label.chars().count() as f64))
+            .collect();
+        let span = |r: &std::ops::Range<usize>| {
+            entries[r.clone()].iter().map(|e| e.2).sum::<f64>() + Self::GAP * r.len().saturating_sub(1) as f64
+        };
+        let title = TITLE_CHAR * panel.title.chars().count() as f64 + Self::GAP;
+        if span(&(0..entries.len())) <= width - title {
+            return Legend { rows: std::iter::once(0..entries.len()).collect(), entries, on_title_line: true };
+        }
+        let mut rows: Vec<std::ops::Range<usize>> = Vec::new();
+        for k in 0..entries.len() {
+            match rows.last_mut() {
+                Some(row) if span(&(row.start..k + 1)) <= width => row.end = k + 1,
+                _ => rows.push(k..k + 1),
             }
         }
-        let _ =
-            writeln!(svg, "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>", x + sample + 5.0, y + 4.0, escape(&series.label));
-        x += width + gap;
+        Legend { entries, rows, on_title_line: false }
+    }
+
+    /// The height [px] the legend adds above the panel's title line.
+    fn height(&self) -> f64 {
+        if self.on_title_line { 0.0 } else { LEGEND_ROW * self.rows.len() as f64 }
+    }
+
+    /// Draws the rows right-aligned at `right`, above the plot area whose top is `top`.
+    fn draw(&self, svg: &mut String, right: f64, top: f64) {
+        for (k, row) in self.rows.iter().enumerate() {
+            let width = self.entries[row.clone()].iter().map(|e| e.2 + Self::GAP).sum::<f64>() - Self::GAP;
+            let mut x = right - width;
+            let y = if self.on_title_line { top - 14.0 } else { top - self.height() + LEGEND_ROW * k as f64 + 1.0 };
+            for &(series, colour, w) in &self.entries[row.clone()] {
+                match series.style {
+                    Style::Line => {
+                        let _ = writeln!(
+                            svg,
+                            "<line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"{colour}\" stroke-width=\"2\"/>",
+                            x + Self::SAMPLE
+                        );
+                    }
+                    Style::Markers => {
+                        let _ = writeln!(
+                            svg,
+                            "<circle cx=\"{:.1}\" cy=\"{y:.1}\" r=\"3.5\" fill=\"{colour}\"/>",
+                            x + 0.5 * Self::SAMPLE
+                        );
+                    }
+                }
+                let _ = writeln!(
+                    svg,
+                    "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
+                    x + Self::SAMPLE + 5.0,
+                    y + 4.0,
+                    escape(&series.label)
+                );
+                x += w + Self::GAP;
+            }
+        }
     }
 }
 
@@ -536,6 +603,46 @@ mod tests {
             assert_eq!(xy.len(), 101);
             assert!(xy.iter().all(|&(x, _)| (MARGIN_LEFT..=WIDTH - MARGIN_RIGHT).contains(&x)));
         }
+    }
+
+    /// A legend too long for the title line wraps into rows inside the plot's width, between the
+    /// title and the plot area, and the panel moves down to make room; a short one stays beside the title.
+    #[test]
+    fn a_long_legend_wraps_between_the_title_and_the_plot() {
+        let many: Vec<Series> = (0..12).map(|k| sine(&format!("delta-midpoint-h1.5 cfl=1 #{k}"), 1.0)).collect();
+        let panels = vec![
+            Panel { title: "short".into(), y_label: "y".into(), series: vec![sine("a", 1.0)] },
+            Panel { title: "long".into(), y_label: "y".into(), series: many },
+        ];
+        let svg = render("t", &panels);
+        assert_well_formed_xml(&svg);
+        let number = |line: &str, key: &str| -> f64 {
+            line.split(key).nth(1).unwrap().split('"').next().unwrap().parse().unwrap()
+        };
+        let text_line = |text: &str| svg.lines().find(|l| l.ends_with(&format!(">{text}</text>"))).unwrap();
+        let frame_tops: Vec<f64> = svg
+            .lines()
+            .filter(|l| l.starts_with("<rect") && l.contains("fill=\"none\""))
+            .map(|l| number(l, " y=\""))
+            .collect();
+        assert_eq!(frame_tops.len(), 2);
+        // The short legend sits on its title's line.
+        assert_eq!(number(text_line("a"), " y=\""), number(text_line("short"), " y=\""));
+        // The long one: several rows, every label inside the plot's width, below the title, above the plot.
+        let title_y = number(text_line("long"), " y=\"");
+        let mut rows: Vec<f64> = Vec::new();
+        for k in 0..12 {
+            let label = format!("delta-midpoint-h1.5 cfl=1 #{k}");
+            let line = text_line(&label);
+            let (x, y) = (number(line, " x=\""), number(line, " y=\""));
+            assert!(x >= MARGIN_LEFT && x + CHAR * label.chars().count() as f64 <= WIDTH - MARGIN_RIGHT, "{line}");
+            assert!(y > title_y + 10.0 && y < frame_tops[1], "{line}");
+            if !rows.contains(&y) {
+                rows.push(y);
+            }
+        }
+        assert!(rows.len() >= 3, "{rows:?}");
+        assert_eq!(frame_tops[1] - frame_tops[0], PANEL_HEIGHT + PANEL_GAP + LEGEND_ROW * rows.len() as f64);
     }
 
     #[test]
