@@ -94,24 +94,25 @@ fn configs_round_trip_through_the_csv() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// Dam break at nx = 60 (the column a = 0.5 m is 10 particles wide): the surge front follows the
-/// experiments of Martin & Moyce (1952) and Koshizuka & Oka (1996) within an RMS of 0.6 a. The
-/// bound is loose on purpose: the experiments lag a free-slip inviscid model (the gate is not
-/// lifted at once, the plate has friction), and the delta front, nearly converged between nx = 60
-/// and 120 (0.44 and 0.49 a against Martin & Moyce at h = 2Δx), runs ahead of the experiments;
-/// measured RMS at nx = 60 (docs/accuracy.csv, CFL 0.3 for seed, CFL 1 and 1.5 for delta, which
-/// agree to 0.003 a): seed 0.26/0.26 a, delta 0.44/0.37 a (Martin & Moyce / Koshizuka & Oka); at
-/// h = 1.5Δx delta measured 0.47/0.39 a. It still fails for a wrong
-/// collapse: a column that does not move, or a front at twice the right speed, is off by RMS 2.3 a.
+/// Dam break at nx = 60 (the column a = 0.5 m is 10 particles wide): the surge front follows
+/// Koshizuka & Oka's (1996) MPS computation of the same ideal problem within an RMS relative error
+/// of 4 % (delta) and 8 % (seed), and runs 5–25 % ahead of the experiments (Martin & Moyce 1952,
+/// Koshizuka & Oka 1996), which lag any inviscid free-slip model (the gate is not lifted at once,
+/// the plate has friction). Measured at nx = 60 (docs/accuracy.csv, CFL 0.3 for seed, 1 and 1.5 for
+/// delta, which agree to 0.001): delta 2.8–2.9 % against the MPS run, 13 % against the experiments;
+/// seed 5.7 % and 8.7 % (its numerical friction slows it towards the experiments). A column that
+/// does not move, or a front at twice the right speed, is off by 52 %.
 #[test]
-fn dam_break_front_follows_the_experiments() {
-    for method in [Method::Seed, Method::Delta] {
+fn dam_break_front_follows_the_ideal_computation_ahead_of_the_experiments() {
+    use accuracy::dam_break::{KOSHIZUKA_OKA, KOSHIZUKA_OKA_MPS, MARTIN_MOYCE, front, rms_relative};
+    for (method, bound) in [(Method::Seed, 0.08), (Method::Delta, 0.04)] {
         let config = Config::sph(method, 60, TimeStepPolicy::Adaptive);
-        let (z, run) = accuracy::dam_break::front(config, 4.2).unwrap();
+        let (z, run) = front(config, 4.2).unwrap();
         assert!(run.failure.is_none(), "{method:?}: {:?}", run.failure);
-        let mm = accuracy::dam_break::rms_against(&z, &accuracy::dam_break::MARTIN_MOYCE);
-        let ko = accuracy::dam_break::rms_against(&z, &accuracy::dam_break::KOSHIZUKA_OKA);
-        assert!(mm < 0.6 && ko < 0.6, "{method:?}: RMS against Martin & Moyce {mm}, Koshizuka & Oka {ko}");
+        let mps = rms_relative(&z, &KOSHIZUKA_OKA_MPS);
+        assert!(mps < bound, "{method:?}: RMS against the MPS computation {mps}");
+        let experiments = rms_relative(&z, MARTIN_MOYCE.iter().chain(&KOSHIZUKA_OKA));
+        assert!((0.05..0.25).contains(&experiments), "{method:?}: RMS against the experiments {experiments}");
         // The front only advances.
         assert!(z.windows(2).all(|w| w[1].1 >= w[0].1 - 0.05), "{method:?}: the front went back");
     }

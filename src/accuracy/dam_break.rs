@@ -1,19 +1,24 @@
 //! 2-D dam break: a water column of width a = 0.5 m and height 2a in the bottom-left corner of the
 //! 3 m × 3 m tank collapses at t = 0. The surge front x_f (the rightmost particle's outer edge,
-//! max x + Δx/2) is compared, as Z = x_f/a against T = t√(2g/a), with two experiments:
+//! max x + Δx/2) is compared, as Z = x_f/a against T = t√(2g/a), with a computation of the same
+//! ideal (inviscid, free-slip) problem and with two experiments:
 //!
-//! - Martin & Moyce (1952), "An experimental study of the collapse of liquid columns on a rigid
-//!   horizontal plane", Phil. Trans. R. Soc. Lond. A 244, 312–324, figure 3, n² = 2, a = 2.25 in;
 //! - Koshizuka & Oka (1996), "Moving-particle semi-implicit method for fragmentation of
-//!   incompressible fluid", Nucl. Sci. Eng. 123, 421–434 (their experiment, a = 0.146 m).
+//!   incompressible fluid", Nucl. Sci. Eng. 123, 421–434: their MPS computation (incompressible,
+//!   inviscid) and their experiment (a = 0.146 m);
+//! - Martin & Moyce (1952), "An experimental study of the collapse of liquid columns on a rigid
+//!   horizontal plane", Phil. Trans. R. Soc. Lond. A 244, 312–324, figure 3, n² = 2, a = 2.25 in.
 //!
 //! The values are those digitised in PySPH, `pysph/examples/db_exp_data.py` (github.com/pypr/pysph;
-//! `mm_data_2` and `ko_data`), found through the code search corpus. Only points before the front
-//! reaches the far wall (Z = L/a = 6) are used: Z ≤ 5. The column resolves a by nx/6 particles.
+//! `ko_mps_data`, `ko_data` and `mm_data_2`), found through the code search corpus. Only points
+//! before the front reaches the far wall (Z = L/a = 6) are used: Z ≤ 5. The column resolves a by
+//! nx/6 particles.
 //!
-//! Figures: the RMS of Z − Z_experiment over each experiment's points. Both experiments lag ideal
-//! theory and SPH at early T (the gate is not lifted instantly, and the plate has friction; the
-//! model's walls are free-slip), so a good scheme is expected at RMS ≈ 0.2–0.5, not at 0.
+//! Figures: the RMS relative error of Z, √(mean (Z/Z_ref − 1)²), against the MPS computation (the
+//! error figure: the model's known answer, to the MPS run's own accuracy, a few per cent early on)
+//! and against both experiments' points together (the second figure). The experiments lag the ideal
+//! model by 10–20 % (the gate is not lifted at once, the plate has friction; the model's walls are
+//! free-slip), and the converged front stays that far ahead of them (README, *Accuracy*).
 
 use super::{Case, Config, Measurement, simulate};
 use crate::model::Model;
@@ -26,6 +31,28 @@ pub const WIDTH: f64 = 0.5;
 /// Source: PySPH, pysph/examples/db_exp_data.py, `mm_data_2`.
 pub const MARTIN_MOYCE: [(f64, f64); 6] =
     [(0.832, 1.217), (1.219, 1.474), (1.997, 2.292), (2.547, 2.995), (3.345, 4.134), (4.034, 4.944)];
+
+/// Koshizuka & Oka (1996), MPS computation: (T = t√(2g/a), Z = x/a), the trivial (0, 1) left out.
+/// Source: PySPH, pysph/examples/db_exp_data.py, `ko_mps_data`.
+pub const KOSHIZUKA_OKA_MPS: [(f64, f64); 17] = [
+    (0.227, 1.019),
+    (0.416, 1.091),
+    (0.591, 1.205),
+    (0.778, 1.351),
+    (0.958, 1.512),
+    (1.095, 1.637),
+    (1.226, 1.771),
+    (1.381, 1.931),
+    (1.536, 2.100),
+    (1.684, 2.268),
+    (1.858, 2.480),
+    (2.043, 2.707),
+    (2.278, 3.004),
+    (2.451, 3.251),
+    (2.604, 3.481),
+    (2.752, 3.700),
+    (2.943, 3.997),
+];
 
 /// Koshizuka & Oka (1996), experiment: (T = t√(2g/a), Z = x/a), the trivial (0, 1) left out.
 /// Source: PySPH, pysph/examples/db_exp_data.py, `ko_data`.
@@ -60,19 +87,19 @@ pub fn front(config: Config, t_end: f64) -> Result<(Vec<(f64, f64)>, super::Time
 }
 
 pub fn measure(config: Config) -> Result<Measurement, crate::Error> {
-    let case = Case {
-        name: "dam break".into(),
-        error: "RMS Z − Z_Martin&Moyce".into(),
-        second: "RMS Z − Z_Koshizuka&Oka".into(),
-    };
+    let case =
+        Case {
+            name: "dam break".into(), error: "RMS Z/Z_MPS − 1".into(), second: "RMS Z/Z_experiments − 1".into()
+        };
     let t_end = MARTIN_MOYCE[MARTIN_MOYCE.len() - 1].0 + 0.1;
     let (z, run) = front(config, t_end)?;
-    Ok(Measurement::new(&case, config, (rms_against(&z, &MARTIN_MOYCE), rms_against(&z, &KOSHIZUKA_OKA)), &run))
+    let experiments = MARTIN_MOYCE.iter().chain(&KOSHIZUKA_OKA);
+    Ok(Measurement::new(&case, config, (rms_relative(&z, &KOSHIZUKA_OKA_MPS), rms_relative(&z, experiments)), &run))
 }
 
-/// RMS of the simulated Z, linearly interpolated at the experiment's T, minus the experiment's Z;
-/// NaN when the run does not reach the experiment's last T.
-pub fn rms_against(z: &[(f64, f64)], experiment: &[(f64, f64)]) -> f64 {
+/// RMS of the simulated Z, linearly interpolated at each reference point's T, relative to the
+/// reference's Z: √(mean (Z/Z_ref − 1)²); NaN when the run does not reach the last T.
+pub fn rms_relative<'a>(z: &[(f64, f64)], reference: impl IntoIterator<Item = &'a (f64, f64)>) -> f64 {
     let at = |t: f64| {
         let k = z.iter().position(|&(tk, _)| tk >= t)?;
         if k == 0 {
@@ -81,8 +108,12 @@ pub fn rms_against(z: &[(f64, f64)], experiment: &[(f64, f64)]) -> f64 {
         let ((t0, z0), (t1, z1)) = (z[k - 1], z[k]);
         Some(z0 + (z1 - z0) * (t - t0) / (t1 - t0))
     };
-    let sum: Option<f64> = experiment.iter().map(|&(t, ze)| at(t).map(|zs| (zs - ze).powi(2))).sum();
-    sum.map_or(f64::NAN, |s| (s / experiment.len() as f64).sqrt())
+    let (mut sum, mut n) = (Some(0.0), 0);
+    for &(t, zr) in reference {
+        sum = sum.zip(at(t)).map(|(s, zs)| s + (zs / zr - 1.0).powi(2));
+        n += 1;
+    }
+    sum.map_or(f64::NAN, |s| (s / n as f64).sqrt())
 }
 
 #[cfg(test)]
@@ -92,8 +123,9 @@ mod tests {
     #[test]
     fn rms_interpolates_and_needs_the_whole_span() {
         let z = [(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)];
-        assert_eq!(rms_against(&z, &[(0.5, 1.5), (1.5, 2.5)]), 0.0);
-        assert!((rms_against(&z, &[(0.5, 1.0), (1.5, 3.0)]) - 0.5).abs() < 1e-15);
-        assert!(rms_against(&z, &[(2.5, 3.0)]).is_nan());
+        assert_eq!(rms_relative(&z, &[(0.5, 1.5), (1.5, 2.5)]), 0.0);
+        // 1.5 against 1.0 is +50 %, 2.5 against 5.0 is −50 %.
+        assert!((rms_relative(&z, &[(0.5, 1.0), (1.5, 5.0)]) - 0.5).abs() < 1e-15);
+        assert!(rms_relative(&z, &[(0.5, 1.5), (2.5, 3.0)]).is_nan());
     }
 }

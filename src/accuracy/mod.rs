@@ -8,8 +8,9 @@
 //!   steady left-wall amplitude against linear theory's frequency response;
 //! - [`record`]: an earthquake record (KOBE/SHI000, all of it) — wall elevation and net force
 //!   histories against a reference run (the best scheme at the finest affordable resolution);
-//! - [`dam_break`]: collapse of a water column — surge front against the experiments of Martin &
-//!   Moyce (1952) and Koshizuka & Oka (1996);
+//! - [`dam_break`]: collapse of a water column — surge front against Koshizuka & Oka's (1996) MPS
+//!   computation of the same ideal problem, and against the experiments of Martin & Moyce (1952)
+//!   and Koshizuka & Oka;
 //! - [`rest`]: hydrostatic rest — bottom pressure and spurious speeds.
 //!
 //! Every run is timed by wall clock and by the CPU time of the one worker thread it runs on (the
@@ -224,7 +225,8 @@ impl Plan {
     /// 1.5Δx approaches it only slowly. (The reference was nx = 120 at h = 2.5Δx, CFL 1, until a
     /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 2.5
     /// CPU hours (AMD EPYC; the record case alone 1.4 hours, its reference ≈ 50 minutes). Seed at
-    /// nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`).
+    /// nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`). The
+    /// dam break runs to nx = 240, where the ideal front has converged (nx = 360 moves it < 0.4 %).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
         use TimeStepPolicy::{Adaptive, Fixed};
@@ -257,7 +259,7 @@ impl Plan {
             record_window: None,
             record_reference: delta(240, 2.0).at_cfl(1.5),
             record_extra: vec![delta(120, 1.5).at_cfl(1.0), delta(120, 2.0).at_cfl(1.5)],
-            dam_break_nx: vec![30, 60, 120],
+            dam_break_nx: vec![30, 60, 120, 240],
             rest_nx: 20,
             rest_duration: 20.0,
             cases: vec![CaseKind::Decay, CaseKind::Harmonic, CaseKind::Record, CaseKind::DamBreak, CaseKind::Rest],
