@@ -7,7 +7,7 @@
 //! `figure3.svg` (η at the left wall, H = 2 m, every record and method) and `figure6.svg` (roof force,
 //! Northridge, H = 2.85 m) into the given folder.
 
-use slosh::output::plot::{Panel, Series, Style, plot};
+use slosh::output::plot::{Panel, Series, plot};
 use slosh::sweep::figures::{Extremes, dominant_wave_amplitude};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -190,12 +190,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // One line per method that ran the case, in the order of METHODS (so colours match across panels).
     let by_method = |record: &str, fill: f64, column: &str| -> Vec<Series> {
-        METHODS
-            .iter()
-            .filter_map(|(m, title)| {
-                Some(Series { label: title.to_string(), points: history(record, fill, m, column)?, style: Style::Line })
-            })
-            .collect()
+        METHODS.iter().filter_map(|(m, title)| Some(Series::line(*title, history(record, fill, m, column)?))).collect()
     };
     let panels: Vec<Panel> = RECORDS
         .iter()

@@ -1,5 +1,6 @@
 //! The accuracy chart: one log–log panel per case, error against the CPU time of the run, one marker
-//! colour per method and time-step policy (the same in every panel), and the Pareto front (the runs
+//! colour per method and time-step policy (the same in every panel), each marker tagged with its
+//! run's nx, and the Pareto front (the runs
 //! no other run beats on both error and cost) as a line. Errors below [`FLOOR`] (the linear model
 //! against its own theory: round-off) are drawn at the floor; exact zeros (a model against itself)
 //! are not drawn. The cost is the CPU time of the run, or its wall time where the CPU time is
@@ -7,7 +8,7 @@
 //! resolves it.
 
 use super::{Measurement, Report};
-use crate::output::plot::{Axes, Panel, Scale, Series, Style, plot_with};
+use crate::output::plot::{Axes, Panel, Scale, Series, plot_with};
 use std::path::Path;
 
 /// The smallest error drawn.
@@ -38,14 +39,15 @@ pub fn chart(report: &Report, path: &Path) -> Result<(), crate::output::WriteErr
             let point = |m: &Measurement| (if m.cpu >= 0.02 { m.cpu } else { m.wall }, m.error.max(FLOOR));
             let mut series: Vec<Series> = kinds
                 .into_iter()
-                .map(|k| Series {
-                    points: runs.iter().filter(|m| kind(&m.config) == k).map(|m| point(m)).collect(),
-                    label: k,
-                    style: Style::Markers,
+                .map(|k| {
+                    let of_kind: Vec<&&Measurement> = runs.iter().filter(|m| kind(&m.config) == k).collect();
+                    let tags =
+                        of_kind.iter().map(|m| if m.config.is_sph() { m.config.nx.to_string() } else { String::new() });
+                    Series::markers(k, of_kind.iter().map(|m| point(m)).collect(), tags.collect())
                 })
                 .collect();
             let points: Vec<(f64, f64)> = runs.iter().map(|m| point(m)).collect();
-            series.push(Series { label: String::new(), points: pareto_front(&points), style: Style::Line });
+            series.push(Series::line("", pareto_front(&points)));
             Panel { title: case.name.clone(), y_label: case.error.clone(), series }
         })
         .collect();

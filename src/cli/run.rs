@@ -6,7 +6,7 @@ use slosh::Error;
 use slosh::excitation::Excitation;
 use slosh::model::{Model, Outputs, TankModel};
 use slosh::output::csv::{ResultsWriter, tank_channels};
-use slosh::output::plot::{self, Panel, Series, Style};
+use slosh::output::plot::{self, Panel, Series};
 use slosh::output::progress::{Progress, real_time_factor};
 use slosh::output::vtk::VtkSeries;
 use slosh::records::{self, Units};
@@ -340,10 +340,8 @@ fn snapshot(series: &mut VtkSeries, time: f64, model: &Model) -> Result<(), Fail
 
 /// The plot of a run: input, elevations, horizontal forces, roof force.
 fn panels(history: &[(f64, Outputs, f64)], scene: &Scene) -> Vec<Panel> {
-    let series = |label: String, value: &dyn Fn(&Outputs, f64) -> f64| Series {
-        label,
-        points: history.iter().map(|(t, o, a)| (*t, value(o, *a))).collect(),
-        style: Style::Line,
+    let series = |label: String, value: &dyn Fn(&Outputs, f64) -> f64| {
+        Series::line(label, history.iter().map(|(t, o, a)| (*t, value(o, *a))).collect())
     };
     let mut elevations =
         vec![series("left wall".into(), &|o, _| o.eta_left), series("right wall".into(), &|o, _| o.eta_right)];

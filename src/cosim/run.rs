@@ -10,7 +10,7 @@ use super::system::{Probe, StartValue, System, SystemError};
 use crate::model::Channel;
 use crate::output::WriteError;
 use crate::output::csv::ResultsWriter;
-use crate::output::plot::{Panel, Series, Style, plot};
+use crate::output::plot::{Panel, Series, plot};
 use crate::output::progress::Progress;
 use std::path::{Path, PathBuf};
 
@@ -175,7 +175,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
             .map(|(p, points)| Panel {
                 title: p.column.clone(),
                 y_label: format!("{} [{}]", p.column, p.unit),
-                series: vec![Series { label: p.column.clone(), points, style: Style::Line }],
+                series: vec![Series::line(p.column.clone(), points)],
             })
             .collect();
         plot("time [s]", &panels, path)?;

@@ -14,6 +14,20 @@ pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
     pub style: Style,
+    /// A short text beside each marker, in the points' order (e.g. a run's resolution); empty: none.
+    pub tags: Vec<String>,
+}
+
+impl Series {
+    /// A line through `points`.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series { label: label.into(), points, style: Style::Line, tags: Vec::new() }
+    }
+
+    /// A marker at each of `points`, with `tags[k]` beside point k (when given).
+    pub fn markers(label: impl Into<String>, points: Vec<(f64, f64)>, tags: Vec<String>) -> Series {
+        Series { label: label.into(), points, style: Style::Markers, tags }
+    }
 }
 
 /// How a series is drawn.
@@ -239,13 +253,21 @@ fn draw_panel(
         writeln!(svg, "<g clip-path=\"url(#{clip})\" fill=\"none\" stroke-width=\"1.4\" stroke-linejoin=\"round\">");
     for (series, colour) in panel.series.iter().zip(COLOURS.iter().cycle()) {
         if series.style == Style::Markers {
-            for &(x, y) in series.points.iter().filter(|(x, y)| x.is_finite() && y.is_finite()) {
+            for (k, &(x, y)) in series.points.iter().enumerate().filter(|(_, (x, y))| x.is_finite() && y.is_finite()) {
+                let (px, py) = (f.px(x), f.py(y));
                 let _ = writeln!(
                     svg,
-                    "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3.5\" fill=\"{colour}\" stroke=\"none\"/>",
-                    f.px(x),
-                    f.py(y)
+                    "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"3.5\" fill=\"{colour}\" stroke=\"none\"/>"
                 );
+                if let Some(tag) = series.tags.get(k) {
+                    let _ = writeln!(
+                        svg,
+                        "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"9\" fill=\"#555\" stroke=\"none\">{}</text>",
+                        px + 5.0,
+                        py - 4.0,
+                        escape(tag)
+                    );
+                }
             }
             continue;
         }
@@ -547,11 +569,7 @@ mod tests {
     use crate::output::assert_well_formed_xml;
 
     fn sine(label: &str, amplitude: f64) -> Series {
-        Series {
-            label: label.into(),
-            points: (0..=100).map(|k| (k as f64 * 0.1, amplitude * (k as f64 * 0.1).sin())).collect(),
-            style: Style::Line,
-        }
+        Series::line(label, (0..=100).map(|k| (k as f64 * 0.1, amplitude * (k as f64 * 0.1).sin())).collect())
     }
 
     #[test]
@@ -677,13 +695,19 @@ mod tests {
     #[test]
     fn log_log_markers_sit_at_their_decades() {
         let points = vec![(0.1, 1e-3), (1.0, 1e-2), (10.0, 0.0), (100.0, 1e-1)];
-        let s = Series { label: "runs".into(), points, style: Style::Markers };
+        let tags = ["a", "b", "zero", "c"].map(String::from).to_vec();
+        let s = Series::markers("runs", points, tags);
         let panel = Panel { title: "p".into(), y_label: "error".into(), series: vec![s] };
         let svg = render_with("cost [s]", &[panel], Axes { x: Scale::Log, y: Scale::Log });
         assert_well_formed_xml(&svg);
         // Three markers (the zero is not on a log axis) plus the legend's; no line.
         assert_eq!(svg.matches("<circle").count(), 4);
         assert_eq!(svg.matches("<polyline").count(), 0);
+        // Each shown marker carries its own tag; the zero's is not drawn.
+        for tag in [">a</text>", ">b</text>", ">c</text>"] {
+            assert_eq!(svg.matches(tag).count(), 1, "tag {tag}");
+        }
+        assert!(!svg.contains(">zero</text>"));
         for label in [">0.1</text>", ">1</text>", ">100</text>", ">1e-3</text>", ">0.01</text>"] {
             assert!(svg.contains(label), "missing tick {label}");
         }
