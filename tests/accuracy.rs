@@ -96,23 +96,25 @@ fn configs_round_trip_through_the_csv() {
 
 /// Dam break at nx = 60 (the column a = 0.5 m is 10 particles wide): the surge front follows
 /// Koshizuka & Oka's (1996) MPS computation of the same ideal problem within an RMS relative error
-/// of 4 % (delta) and 8 % (seed), and runs 5–25 % ahead of the experiments (Martin & Moyce 1952,
-/// Koshizuka & Oka 1996), which lag any inviscid free-slip model (the gate is not lifted at once,
-/// the plate has friction). Measured at nx = 60 (docs/accuracy.csv, CFL 0.3 for seed, 1 and 1.5 for
-/// delta, which agree to 0.001): delta 2.8–2.9 % against the MPS run, 13 % against the experiments;
-/// seed 5.7 % and 8.7 % (its numerical friction slows it towards the experiments). A column that
-/// does not move, or a front at twice the right speed, is off by 52 %.
+/// of 4 % (delta) and 8 % (seed), and runs ahead of the experiments (Martin & Moyce 1952, Koshizuka
+/// & Oka 1996), which lag any inviscid free-slip model (the gate is not lifted at once, the plate
+/// has friction): by more than 5 % on average over their points. Measured here (CFL 0.3): delta
+/// 3.0 % from the MPS run, 11 % ahead of the experiments on average; seed 5.7 % and 7.2 %
+/// (its numerical friction slows it towards the experiments). A column that does not move, or a
+/// front at twice the right speed, is 52 % off the MPS run.
 #[test]
 fn dam_break_front_follows_the_ideal_computation_ahead_of_the_experiments() {
-    use accuracy::dam_break::{KOSHIZUKA_OKA, KOSHIZUKA_OKA_MPS, MARTIN_MOYCE, front, rms_relative};
+    use accuracy::dam_break::{KOSHIZUKA_OKA, KOSHIZUKA_OKA_MPS, MARTIN_MOYCE, front, front_at, rms_relative};
     for (method, bound) in [(Method::Seed, 0.08), (Method::Delta, 0.04)] {
         let config = Config::sph(method, 60, TimeStepPolicy::Adaptive);
         let (z, run) = front(config, 4.2).unwrap();
         assert!(run.failure.is_none(), "{method:?}: {:?}", run.failure);
         let mps = rms_relative(&z, &KOSHIZUKA_OKA_MPS);
         assert!(mps < bound, "{method:?}: RMS against the MPS computation {mps}");
-        let experiments = rms_relative(&z, MARTIN_MOYCE.iter().chain(&KOSHIZUKA_OKA));
-        assert!((0.05..0.25).contains(&experiments), "{method:?}: RMS against the experiments {experiments}");
+        let experiments: Vec<_> = MARTIN_MOYCE.iter().chain(&KOSHIZUKA_OKA).collect();
+        let ahead = experiments.iter().map(|&&(t, ze)| front_at(&z, t).unwrap() / ze - 1.0).sum::<f64>()
+            / experiments.len() as f64;
+        assert!(ahead > 0.05, "{method:?}: the front is on average {ahead} ahead of the experiments");
         // The front only advances.
         assert!(z.windows(2).all(|w| w[1].1 >= w[0].1 - 0.05), "{method:?}: the front went back");
     }

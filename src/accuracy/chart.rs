@@ -1,11 +1,10 @@
 //! The accuracy chart: one log–log panel per case, error against the CPU time of the run, one marker
-//! colour per method and time-step policy (the same in every panel), each marker tagged with its
-//! run's nx, and the Pareto front (the runs
-//! no other run beats on both error and cost) as a line. Errors below [`FLOOR`] (the linear model
-//! against its own theory: round-off) are drawn at the floor; exact zeros (a model against itself)
-//! are not drawn. The cost is the CPU time of the run, or its wall time where the CPU time is
-//! below two ticks of the CPU clock (20 ms: the linear model's runs), where only the wall clock
-//! resolves it.
+//! colour per method and time-step policy (the same in every panel), each SPH run's marker tagged
+//! with its nx, and the Pareto front (the runs no other run beats on both error and cost) as a
+//! line. Errors below [`FLOOR`] (the linear model against its own theory: round-off) are drawn at
+//! the floor; exact zeros (a model against itself) are not drawn. The cost is the CPU time of the
+//! run, or its wall time where the CPU time is below two ticks of the CPU clock (20 ms: the linear
+//! model's runs), where only the wall clock resolves it.
 
 use super::{Measurement, Report};
 use crate::output::plot::{Axes, Panel, Scale, Series, plot_with};

@@ -17,8 +17,10 @@
 //! Figures: the RMS relative error of Z, √(mean (Z/Z_ref − 1)²), against the MPS computation (the
 //! error figure: the model's known answer, to the MPS run's own accuracy, a few per cent early on)
 //! and against both experiments' points together (the second figure). The experiments lag the ideal
-//! model by 10–20 % (the gate is not lifted at once, the plate has friction; the model's walls are
-//! free-slip), and the converged front stays that far ahead of them (README, *Accuracy*).
+//! model (the gate is not lifted at once, the plate has friction; the model's walls are free-slip):
+//! the converged front runs 13–20 % ahead of Martin & Moyce and up to 23 % ahead of Koshizuka &
+//! Oka's experiment (README, *Accuracy*). The MPS data end at Z = 4, before the far wall of their
+//! tank; until the front meets a wall the problem does not depend on the tank's length.
 
 use super::{Case, Config, Measurement, simulate};
 use crate::model::Model;
@@ -32,7 +34,7 @@ pub const WIDTH: f64 = 0.5;
 pub const MARTIN_MOYCE: [(f64, f64); 6] =
     [(0.832, 1.217), (1.219, 1.474), (1.997, 2.292), (2.547, 2.995), (3.345, 4.134), (4.034, 4.944)];
 
-/// Koshizuka & Oka (1996), MPS computation: (T = t√(2g/a), Z = x/a), the trivial (0, 1) left out.
+/// Koshizuka & Oka (1996), MPS computation: (T = t√(2g/a), Z = x/a), its (0, 1.002) left out.
 /// Source: PySPH, pysph/examples/db_exp_data.py, `ko_mps_data`.
 pub const KOSHIZUKA_OKA_MPS: [(f64, f64); 17] = [
     (0.227, 1.019),
@@ -97,23 +99,25 @@ pub fn measure(config: Config) -> Result<Measurement, crate::Error> {
     Ok(Measurement::new(&case, config, (rms_relative(&z, &KOSHIZUKA_OKA_MPS), rms_relative(&z, experiments)), &run))
 }
 
-/// RMS of the simulated Z, linearly interpolated at each reference point's T, relative to the
-/// reference's Z: √(mean (Z/Z_ref − 1)²); NaN when the run does not reach the last T.
+/// RMS of the simulated Z at each reference point's T ([`front_at`]) relative to the reference's
+/// Z: √(mean (Z/Z_ref − 1)²); NaN when the run does not reach the largest reference T.
 pub fn rms_relative<'a>(z: &[(f64, f64)], reference: impl IntoIterator<Item = &'a (f64, f64)>) -> f64 {
-    let at = |t: f64| {
-        let k = z.iter().position(|&(tk, _)| tk >= t)?;
-        if k == 0 {
-            return Some(z[0].1);
-        }
-        let ((t0, z0), (t1, z1)) = (z[k - 1], z[k]);
-        Some(z0 + (z1 - z0) * (t - t0) / (t1 - t0))
-    };
     let (mut sum, mut n) = (Some(0.0), 0);
     for &(t, zr) in reference {
-        sum = sum.zip(at(t)).map(|(s, zs)| s + (zs / zr - 1.0).powi(2));
+        sum = sum.zip(front_at(z, t)).map(|(s, zs)| s + (zs / zr - 1.0).powi(2));
         n += 1;
     }
     sum.map_or(f64::NAN, |s| (s / n as f64).sqrt())
+}
+
+/// The front Z of the run `z` at T, linearly interpolated; None beyond its last T.
+pub fn front_at(z: &[(f64, f64)], t: f64) -> Option<f64> {
+    let k = z.iter().position(|&(tk, _)| tk >= t)?;
+    if k == 0 {
+        return Some(z[0].1);
+    }
+    let ((t0, z0), (t1, z1)) = (z[k - 1], z[k]);
+    Some(z0 + (z1 - z0) * (t - t0) / (t1 - t0))
 }
 
 #[cfg(test)]

@@ -226,7 +226,7 @@ impl Plan {
     /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 2.5
     /// CPU hours (AMD EPYC; the record case alone 1.4 hours, its reference ≈ 50 minutes). Seed at
     /// nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`). The
-    /// dam break runs to nx = 240, where the ideal front has converged (nx = 360 moves it < 0.4 %).
+    /// dam break runs to nx = 240, where delta's front has converged (nx = 360 moves it ≤ 0.7 %).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
         use TimeStepPolicy::{Adaptive, Fixed};

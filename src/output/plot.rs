@@ -259,7 +259,7 @@ fn draw_panel(
                     svg,
                     "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"3.5\" fill=\"{colour}\" stroke=\"none\"/>"
                 );
-                if let Some(tag) = series.tags.get(k) {
+                if let Some(tag) = series.tags.get(k).filter(|t| !t.is_empty()) {
                     let _ = writeln!(
                         svg,
                         "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"9\" fill=\"#555\" stroke=\"none\">{}</text>",
@@ -299,7 +299,7 @@ const TITLE_CHAR: f64 = 8.6;
 /// A panel's legend: a line sample (or a marker) and the label of each series that has a label and
 /// a point to show, in rows right-aligned to the plot area so that it never hides data. All on the
 /// title line when they fit beside the title; else in as many rows as they need below it, the
-/// panel moved down to make room (the accuracy chart has a dozen runs).
+/// panel moved down to make room (the accuracy chart has ten kinds of run).
 struct Legend<'a> {
     /// The entries shown: series, colour and width [px].
     entries: Vec<(&'a Series, &'static str, f64)>,
@@ -321,9 +321,7 @@ impl<'a> Legend<'a> {
             .filter(|(s, _)| !s.label.is_empty() && s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite()))
             .map(|(s, &c)| (s, c, Self::SAMPLE + 5.0 + CHAR * s.label.chars().count() as f64))
             .collect();
-        let span = |r: &std::ops::Range<usize>| {
-            entries[r.clone()].iter().map(|e| e.2).sum::<f64>() + Self::GAP * r.len().saturating_sub(1) as f64
-        };
+        let span = |r: &std::ops::Range<usize>| Self::span(&entries[r.clone()]);
         let title = TITLE_CHAR * panel.title.chars().count() as f64 + Self::GAP;
         if span(&(0..entries.len())) <= width - title {
             return Legend { rows: std::iter::once(0..entries.len()).collect(), entries, on_title_line: true };
@@ -338,7 +336,12 @@ impl<'a> Legend<'a> {
         Legend { entries, rows, on_title_line: false }
     }
 
-    /// The height [px] the legend adds above the panel's title line.
+    /// The width [px] of a row of `entries`.
+    fn span(entries: &[(&Series, &str, f64)]) -> f64 {
+        entries.iter().map(|e| e.2).sum::<f64>() + Self::GAP * entries.len().saturating_sub(1) as f64
+    }
+
+    /// The height [px] the legend adds between the panel's title line and its plot area.
     fn height(&self) -> f64 {
         if self.on_title_line { 0.0 } else { LEGEND_ROW * self.rows.len() as f64 }
     }
@@ -346,8 +349,7 @@ impl<'a> Legend<'a> {
     /// Draws the rows right-aligned at `right`, above the plot area whose top is `top`.
     fn draw(&self, svg: &mut String, right: f64, top: f64) {
         for (k, row) in self.rows.iter().enumerate() {
-            let width = self.entries[row.clone()].iter().map(|e| e.2 + Self::GAP).sum::<f64>() - Self::GAP;
-            let mut x = right - width;
+            let mut x = right - Self::span(&self.entries[row.clone()]);
             let y = if self.on_title_line { top - 14.0 } else { top - self.height() + LEGEND_ROW * k as f64 + 1.0 };
             for &(series, colour, w) in &self.entries[row.clone()] {
                 match series.style {
@@ -653,13 +655,16 @@ mod tests {
             let label = format!("delta-midpoint-h1.5 cfl=1 #{k}");
             let line = text_line(&label);
             let (x, y) = (number(line, " x=\""), number(line, " y=\""));
-            assert!(x >= MARGIN_LEFT && x + CHAR * label.chars().count() as f64 <= WIDTH - MARGIN_RIGHT, "{line}");
+            let sample = x - Legend::SAMPLE - 5.0;
+            assert!(sample >= MARGIN_LEFT && x + CHAR * label.chars().count() as f64 <= WIDTH - MARGIN_RIGHT, "{line}");
             assert!(y > title_y + 10.0 && y < frame_tops[1], "{line}");
             if !rows.contains(&y) {
                 rows.push(y);
             }
         }
         assert!(rows.len() >= 3, "{rows:?}");
+        let height = number(svg.lines().next().unwrap(), " height=\"");
+        assert_eq!(height, 2.0 * (PANEL_HEIGHT + PANEL_GAP) + LEGEND_ROW * rows.len() as f64 + MARGIN_BOTTOM);
         assert_eq!(frame_tops[1] - frame_tops[0], PANEL_HEIGHT + PANEL_GAP + LEGEND_ROW * rows.len() as f64);
     }
 
