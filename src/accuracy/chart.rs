@@ -1,7 +1,7 @@
 //! The accuracy chart: one log–log panel per case, error against the CPU time of the run, one marker
 //! colour per method and time-step policy (the same in every panel), each SPH run's marker tagged
 //! with its nx, and the Pareto front (the runs no other run beats on both error and cost) as a
-//! line. Errors below [`FLOOR`] (the linear model against its own theory: round-off) are drawn at
+//! black line. Errors below [`FLOOR`] (the linear model against its own theory: round-off) are drawn at
 //! the floor; exact zeros (a model against itself) are not drawn. The cost is the CPU time of the
 //! run, or its wall time where the CPU time is below two ticks of the CPU clock (20 ms: the linear
 //! model's runs), where only the wall clock resolves it.
@@ -46,7 +46,7 @@ pub fn chart(report: &Report, path: &Path) -> Result<(), crate::output::WriteErr
                 })
                 .collect();
             let points: Vec<(f64, f64)> = runs.iter().map(|m| point(m)).collect();
-            series.push(Series::line("", pareto_front(&points)));
+            series.push(Series { colour: Some("black"), ..Series::line("", pareto_front(&points)) });
             Panel { title: case.name.clone(), y_label: case.error.clone(), series }
         })
         .collect();

@@ -16,17 +16,19 @@ pub struct Series {
     pub style: Style,
     /// A short text beside each marker, in the points' order (e.g. a run's resolution); empty: none.
     pub tags: Vec<String>,
+    /// A fixed colour (e.g. `black`) instead of the panel's next one.
+    pub colour: Option<&'static str>,
 }
 
 impl Series {
     /// A line through `points`.
     pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
-        Series { label: label.into(), points, style: Style::Line, tags: Vec::new() }
+        Series { label: label.into(), points, style: Style::Line, tags: Vec::new(), colour: None }
     }
 
     /// A marker at each of `points`, with `tags[k]` beside point k (when given).
     pub fn markers(label: impl Into<String>, points: Vec<(f64, f64)>, tags: Vec<String>) -> Series {
-        Series { label: label.into(), points, style: Style::Markers, tags }
+        Series { label: label.into(), points, style: Style::Markers, tags, colour: None }
     }
 }
 
@@ -251,7 +253,8 @@ fn draw_panel(
     );
     let _ =
         writeln!(svg, "<g clip-path=\"url(#{clip})\" fill=\"none\" stroke-width=\"1.4\" stroke-linejoin=\"round\">");
-    for (series, colour) in panel.series.iter().zip(COLOURS.iter().cycle()) {
+    for (series, &next) in panel.series.iter().zip(COLOURS.iter().cycle()) {
+        let colour = series.colour.unwrap_or(next);
         if series.style == Style::Markers {
             for (k, &(x, y)) in series.points.iter().enumerate().filter(|(_, (x, y))| x.is_finite() && y.is_finite()) {
                 let (px, py) = (f.px(x), f.py(y));
@@ -319,7 +322,7 @@ impl<'a> Legend<'a> {
             .iter()
             .zip(COLOURS.iter().cycle())
             .filter(|(s, _)| !s.label.is_empty() && s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite()))
-            .map(|(s, &c)| (s, c, Self::SAMPLE + 5.0 + CHAR * s.label.chars().count() as f64))
+            .map(|(s, &c)| (s, s.colour.unwrap_or(c), Self::SAMPLE + 5.0 + CHAR * s.label.chars().count() as f64))
             .collect();
         let span = |r: &std::ops::Range<usize>| Self::span(&entries[r.clone()]);
         let title = TITLE_CHAR * panel.title.chars().count() as f64 + Self::GAP;
