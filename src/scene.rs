@@ -212,6 +212,12 @@ pub struct DeltaSettings {
     pub artificial_viscosity: f64,
     /// Time integration.
     pub integrator: Integrator,
+    /// Whether the density diffusion acts at the free surface too (default). `false` fades it out
+    /// where the kernel is truncated (by the kernel sum Σ Vⱼ Wᵢⱼ, 1 in the bulk: full weight from
+    /// 0.95, none below 0.8): measured at nx = 30 and 60, it stops the detected level's rise at rest,
+    /// halves the numerical damping and cuts the record's η error at nx = 60 by a fifth (README,
+    /// *Accuracy*). Symplectic integrator only (its momentum pass sums the kernel).
+    pub surface_diffusion: bool,
 }
 
 impl Default for DeltaSettings {
@@ -221,6 +227,7 @@ impl Default for DeltaSettings {
             diffusion: 0.1,
             artificial_viscosity: 0.0,
             integrator: Integrator::SymplecticEuler,
+            surface_diffusion: true,
         }
     }
 }
@@ -452,7 +459,17 @@ impl Scene {
                     d.artificial_viscosity,
                     (0.0..=1.0).contains(&d.artificial_viscosity),
                     "must be between 0 and 1",
-                )
+                )?;
+                if !d.surface_diffusion && d.integrator == Integrator::Midpoint {
+                    return Err(SceneError {
+                        field: "delta.surface_diffusion".into(),
+                        value: "false".into(),
+                        allowed:
+                            "needs delta.integrator = \"symplectic-euler\" (the midpoint integrator has no kernel sum)"
+                                .into(),
+                    });
+                }
+                Ok(())
             }
         }
     }
@@ -585,6 +602,17 @@ mod tests {
         assert_eq!(err(&s).field, "gravity");
         let s = Scene { probes: vec![1.0, 3.5], ..Scene::default() };
         assert_eq!(err(&s).field, "probes[1]");
+    }
+
+    /// The surface-faded diffusion needs the symplectic integrator's kernel sum; the scene file says so.
+    #[test]
+    fn surface_diffusion_off_needs_the_symplectic_integrator() {
+        let mut s: Scene = toml::from_str("method = \"delta\"\n[delta]\nsurface_diffusion = false").unwrap();
+        s.validate().unwrap();
+        s.delta.integrator = Integrator::Midpoint;
+        let e = err(&s);
+        assert_eq!((e.field.as_str(), e.value.as_str()), ("delta.surface_diffusion", "false"));
+        assert!(e.allowed.contains("symplectic-euler"), "{e}");
     }
 
     #[test]

@@ -180,6 +180,24 @@ fn delta_hydrostatic_rest() {
     assert!(out.iter().all(|o| o.escaped == 0.0));
 }
 
+/// `delta.surface_diffusion = false` at rest, as `delta_hydrostatic_rest`: the diffusion faded out
+/// where the kernel is truncated, the level holds within 0.03 Δx (measured over the last 5 s:
+/// +2.0 mm against the default's +8.1 mm; at k = 200 +0.2 mm against +5.4 mm) and the bottom
+/// carries the weight within 0.5 % (measured +0.19 %).
+#[test]
+fn delta_without_surface_diffusion_holds_the_level_at_rest() {
+    let mut scene = delta(30, 2.0);
+    scene.delta.surface_diffusion = false;
+    let start = Model::new(&scene).unwrap();
+    let weight = particles(&start).m.iter().sum::<f64>() * 9.81;
+    let (_, out) = run(start, 20.0, 0.01, |_| 0.0);
+    let last = &out[out.len() - 500..];
+    let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64;
+    let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
+    assert!((bottom / weight - 1.0).abs() < 0.005, "bottom force / weight = {}", bottom / weight);
+    assert!(level.abs() < 0.03 * scene.dx(), "the surface moved by {level} m");
+}
+
 /// The surface detector at the walls: a lattice whose surface is the plane of slope −a/g, the
 /// tank-frame hydrostatic surface under a base acceleration a, is read at both walls as that plane,
 /// within 0.5 % with the `delta` scheme's kernel and 1.5 % with the seed scheme's wider one

@@ -195,6 +195,8 @@ impl SphModel {
             viscosity: self.scene.fluid.viscosity,
             body: (-a_x, -self.scene.gravity),
             dissipation: self.dissipation,
+            kernel_sum: !self.scene.delta.surface_diffusion
+                && self.scheme == Scheme::Delta(Integrator::SymplecticEuler),
         }
     }
 
@@ -332,7 +334,12 @@ impl SphModel {
             ..p.clone()
         };
         nb.set_velocities(&kicked.u, &kicked.v);
-        let drho = rates::continuity_over(list, &nb, &kicked, &self.rate_inputs(a_now));
+        let inputs = self.rate_inputs(a_now);
+        if inputs.kernel_sum {
+            let weights: Vec<f64> = rates[..n].iter().map(|&sum| rates::surface_weight(sum)).collect();
+            nb.set_diffusion_weights(&weights);
+        }
+        let drho = rates::continuity_over(list, &nb, &kicked, &inputs);
         Particles {
             x: (0..n).map(|i| p.x[i] + dt * kicked.u[i]).collect(),
             y: (0..n).map(|i| p.y[i] + dt * kicked.v[i]).collect(),
@@ -494,6 +501,37 @@ mod tests {
         assert_eq!(momentum[n..], all[n..]);
         assert!(momentum[..n].iter().all(|&r| r == 0.0));
         assert_eq!(pairs, all_pairs);
+    }
+
+    /// With `delta.surface_diffusion = false` the momentum pass sums the kernel, Σ Vⱼ Wᵢⱼ: 1 in the
+    /// bulk of a lattice (the ghosts complete it at the walls and the bottom), about a half on its
+    /// surface, so that the diffusion's weight is 1 deep down and 0 on top; by default the slot
+    /// stays zero (`kept_pairs_give_the_full_loops_density_rates`).
+    #[test]
+    fn the_momentum_pass_sums_the_kernel_for_the_surface_weight() {
+        let mut scene = Scene {
+            method: Method::Delta,
+            sph: crate::scene::SphSettings { nx: 30, ..Default::default() },
+            ..Scene::default()
+        };
+        scene.delta.surface_diffusion = false;
+        let model = SphModel::with_initial_surface(&scene, |_| 0.0);
+        let (rates, _, _) = model.rates(&model.particles, 0.0, Terms::Momentum);
+        let p = &model.particles;
+        let (dx, top) = (scene.dx(), p.y.iter().fold(0.0, |m: f64, &y| m.max(y)));
+        let (mut bulk, mut surface) = (0.0f64, 0.0f64);
+        for (i, &sum) in rates[..p.len()].iter().enumerate() {
+            let depth = top - p.y[i];
+            if depth > model.kernel.radius() {
+                bulk = bulk.max((sum - 1.0).abs());
+                assert_eq!(rates::surface_weight(sum), 1.0, "depth {depth}: Σ V W = {sum}");
+            } else if depth < 0.5 * dx {
+                surface = surface.max(sum);
+                assert_eq!(rates::surface_weight(sum), 0.0, "surface: Σ V W = {sum}");
+            }
+        }
+        // Measured: 1.2·10⁻³ and 0.69.
+        assert!(bulk < 5e-3 && surface < 0.75, "bulk |Σ V W − 1| ≤ {bulk}, surface Σ V W ≤ {surface}");
     }
 
     /// The pair loop (each pair once, in blocks of cell rows) gives the rates of the direct double

@@ -22,6 +22,9 @@ pub struct Packed {
     /// ρ − ρ_H [kg/m³], the density less the hydrostatic density at the point ([`Hydrostatic`]):
     /// what the `delta` scheme's density diffusion acts on (0 where nothing is diffused).
     pub rho_dynamic: f64,
+    /// Weight of the density diffusion at the point, 1 unless `delta.surface_diffusion = false`
+    /// fades it out at the free surface (a ghost carries its particle's).
+    pub diffusion_weight: f64,
 }
 
 impl Packed {
@@ -84,6 +87,7 @@ impl Neighbourhood {
                     m: s.m[i],
                     inv_rho: 1.0 / rho,
                     rho_dynamic: diffused.map_or(0.0, |h| h.dynamic_density(x, y, rho, p)),
+                    diffusion_weight: 1.0,
                 }
             })
             .collect();
@@ -97,6 +101,11 @@ impl Neighbourhood {
             })
             .collect();
         self.cells = cells;
+    }
+
+    /// Gives every point the diffusion weight of its fluid particle in `weight` (fluid order).
+    pub fn set_diffusion_weights(&mut self, weight: &[f64]) {
+        self.packed.iter_mut().zip(&self.mirror).for_each(|(q, m)| q.diffusion_weight = weight[m.source as usize]);
     }
 
     /// Gives every point the velocity of its fluid particle in (`u`, `v`) [m/s], mirrored for

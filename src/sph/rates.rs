@@ -49,7 +49,8 @@ pub struct Dissipation {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Terms {
     All,
-    /// The accelerations only (the density rates are left at zero).
+    /// The accelerations only; the density slot holds the kernel sum Σ Vⱼ Wᵢⱼ (the particle's own
+    /// term included: 1 in a full kernel) when [`RateInputs::kernel_sum`], else zero.
     Momentum,
 }
 
@@ -62,6 +63,8 @@ pub struct RateInputs {
     /// Body force per unit mass (−a_x, −g) [m/s²].
     pub body: (f64, f64),
     pub dissipation: Dissipation,
+    /// Whether a [`Terms::Momentum`] pass sums the kernel (for `delta.surface_diffusion = false`).
+    pub kernel_sum: bool,
 }
 
 /// The interacting pairs of one evaluation and their kernel-gradient factors, kept so that a second
@@ -139,6 +142,16 @@ fn in_fluid_order<'a>(nb: &'a Neighbourhood, rates: &'a [Rate]) -> impl Iterator
     rates.iter().zip(&nb.fluid).zip(&nb.mirror).filter(|&((_, &f), _)| f).map(|((r, _), m)| (m.source as usize, r))
 }
 
+/// The density diffusion's weight at a particle of kernel sum Σ Vⱼ Wᵢⱼ (`delta.surface_diffusion
+/// = false`): 1 from 0.95 (the bulk, 1 in a full kernel), fading linearly to 0 at 0.8 (the top
+/// rows, ≈ 0.5 on the surface). Measured with the fade over 0.7–0.9 instead: the same figures within
+/// a tenth of a point (README, *Accuracy*).
+pub fn surface_weight(kernel_sum: f64) -> f64 {
+    const NONE: f64 = 0.8;
+    const FULL: f64 = 0.95;
+    ((kernel_sum - NONE) / (FULL - NONE)).clamp(0.0, 1.0)
+}
+
 /// Pair (a, b)'s terms of dρₐ/dt and dρ_b/dt: f = ∇W/r.
 #[inline(always)]
 fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
@@ -149,7 +162,7 @@ fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
     if d.diffusion > 0.0 {
         // ψₐ_b·∇ₐW = −2 D f with D = (ρ_b − ρ_H,b) − (ρₐ − ρ_H,ₐ), and ψ_bₐ·∇_bW = +2 D f.
         let dynamic = qb.rho_dynamic - qa.rho_dynamic;
-        let diffused = 2.0 * d.diffusion * dynamic * f;
+        let diffused = 2.0 * d.diffusion * dynamic * f * qa.diffusion_weight.min(qb.diffusion_weight);
         ca -= qb.volume() * diffused;
         cb += qa.volume() * diffused;
     }
@@ -207,6 +220,7 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     let two_mu = 2.0 * c.viscosity;
     let d = c.dissipation;
     let artificial = d.artificial_viscosity > 0.0;
+    let kernel_sum = MOMENTUM_ONLY && c.kernel_sum;
     // Room for the pairs of a packed lattice, each once: π R² / (2 V) per point (14 at h = 1.5Δx,
     // 25 at 2Δx), half as many again for disorder, so the kept lists do not regrow.
     let per_point = nb.packed.first().map_or(0.0, |q| 1.5 * std::f64::consts::PI * r2max / (2.0 * q.volume()));
@@ -237,7 +251,8 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
                     if r2 >= r2max || r2 == 0.0 {
                         continue;
                     }
-                    let f = kernel.grad_factor(r2.sqrt());
+                    let r = r2.sqrt();
+                    let f = kernel.grad_factor(r);
                     let (du, dv) = (qa.u - qb.u, qa.v - qb.v);
                     let mut pres = -(qa.p_over_rho2 + qb.p_over_rho2) * f;
                     let ux = du * dx + dv * dy;
@@ -247,7 +262,14 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
                     }
                     let visc = visc_a * qb.inv_rho * f * r2 / (r2 + eta2);
                     let (gx, gy) = (pres * dx + visc * du, pres * dy + visc * dv);
-                    let (ca, cb) = if MOMENTUM_ONLY { (0.0, 0.0) } else { continuity(qa, qb, f, c) };
+                    let (ca, cb) = match (MOMENTUM_ONLY, kernel_sum) {
+                        (false, _) => continuity(qa, qb, f, c),
+                        (true, true) => {
+                            let w = kernel.w(r);
+                            (qb.volume() * w, qa.volume() * w)
+                        }
+                        (true, false) => (0.0, 0.0),
+                    };
                     ra[0] += ca;
                     ra[1] += qb.m * gx;
                     ra[2] += qb.m * gy;
@@ -268,6 +290,9 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
                 kept.ends.push(kept.b.len() as u32);
             }
             if fa {
+                if kernel_sum {
+                    ra[0] += qa.volume() * kernel.w(0.0);
+                }
                 let r = &mut sums[a - first];
                 r[0] += ra[0];
                 r[1] += ra[1];
