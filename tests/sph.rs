@@ -117,11 +117,14 @@ fn harmonic_below_resonance_matches_linear_model() {
     assert!((sph / linear - 1.0).abs() < 0.15, "SPH {sph} m against linear {linear} m");
 }
 
-/// The same run on 1, 2 and 3 threads gives bitwise the same outputs, for both schemes (their
+/// The same run on 1, 2 and 3 threads gives bitwise the same outputs, for both schemes and delta
+/// with `surface_diffusion = false` (their
 /// pair loops split the work into blocks that do not depend on the thread count).
 #[test]
 fn identical_on_one_two_and_three_threads() {
-    for scene in [seed(20, 1.5), delta(20, 1.5)] {
+    let mut faded = delta(20, 1.5);
+    faded.delta.surface_diffusion = false;
+    for scene in [seed(20, 1.5), delta(20, 1.5), faded] {
         let go = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| run(Model::with_initial_mode(&scene, 0.05).unwrap(), 0.3, 0.05, |t| (3.0 * t).sin()).1)

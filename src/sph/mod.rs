@@ -196,6 +196,7 @@ impl SphModel {
             body: (-a_x, -self.scene.gravity),
             dissipation: self.dissipation,
             kernel_sum: !self.scene.delta.surface_diffusion
+                && self.dissipation.diffusion > 0.0
                 && self.scheme == Scheme::Delta(Integrator::SymplecticEuler),
         }
     }
@@ -532,6 +533,35 @@ mod tests {
         }
         // Measured: 1.2·10⁻³ and 0.69.
         assert!(bulk < 5e-3 && surface < 0.75, "bulk |Σ V W − 1| ≤ {bulk}, surface Σ V W ≤ {surface}");
+    }
+
+    /// The weights reach the continuity pass: a ghost carries its particle's, and in a sloshing
+    /// state the density rates change on the surface and nowhere two kernel radii below it.
+    #[test]
+    fn surface_weights_reach_the_diffusion_and_ghosts_carry_their_particles() {
+        let mut scene = Scene {
+            method: Method::Delta,
+            sph: crate::scene::SphSettings { nx: 30, ..Default::default() },
+            ..Scene::default()
+        };
+        scene.delta.surface_diffusion = false;
+        let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
+        model.advance(0.3, &|_| 0.0).unwrap();
+        let (rates, _, kept) = model.rates(&model.particles, 0.0, Terms::Momentum);
+        let (mut nb, list) = kept.unwrap();
+        let inputs = model.rate_inputs(0.0);
+        let plain = rates::continuity_over(&list, &nb, &model.particles, &inputs);
+        let n = model.particles.len();
+        let weights: Vec<f64> = rates[..n].iter().map(|&s| rates::surface_weight(s)).collect();
+        nb.set_diffusion_weights(&weights);
+        for (k, m) in nb.mirror.iter().enumerate() {
+            assert_eq!(nb.diffusion_weight[k], weights[m.source as usize]);
+        }
+        let weighted = rates::continuity_over(&list, &nb, &model.particles, &inputs);
+        let p = &model.particles;
+        let deep = |i: usize| p.y[i] < 1.7 - 2.0 * model.kernel.radius();
+        assert!((0..n).filter(|&i| deep(i)).all(|i| weighted[i] == plain[i]), "the bulk's rates changed");
+        assert!((0..n).any(|i| weights[i] == 0.0 && weighted[i] != plain[i]), "no surface rate changed");
     }
 
     /// The pair loop (each pair once, in blocks of cell rows) gives the rates of the direct double

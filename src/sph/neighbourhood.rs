@@ -22,10 +22,10 @@ pub struct Packed {
     /// ρ − ρ_H [kg/m³], the density less the hydrostatic density at the point ([`Hydrostatic`]):
     /// what the `delta` scheme's density diffusion acts on (0 where nothing is diffused).
     pub rho_dynamic: f64,
-    /// Weight of the density diffusion at the point, 1 unless `delta.surface_diffusion = false`
-    /// fades it out at the free surface (a ghost carries its particle's).
-    pub diffusion_weight: f64,
 }
+
+// The pair loops read a neighbour in one cache line: keep it so.
+const _: () = assert!(std::mem::size_of::<Packed>() == 64);
 
 impl Packed {
     /// Density ρ [kg/m³].
@@ -51,6 +51,10 @@ pub struct Neighbourhood {
     pub fluid: Vec<bool>,
     /// The fluid particle each point's velocity comes from (itself, or the one a ghost mirrors).
     pub mirror: Vec<Mirror>,
+    /// Weight of the density diffusion at each point, its fluid particle's (a ghost carries its
+    /// particle's), when `delta.surface_diffusion = false` fades it out at the free surface; empty:
+    /// 1 everywhere.
+    pub diffusion_weight: Vec<f64>,
 }
 
 impl Neighbourhood {
@@ -87,7 +91,6 @@ impl Neighbourhood {
                     m: s.m[i],
                     inv_rho: 1.0 / rho,
                     rho_dynamic: diffused.map_or(0.0, |h| h.dynamic_density(x, y, rho, p)),
-                    diffusion_weight: 1.0,
                 }
             })
             .collect();
@@ -105,7 +108,7 @@ impl Neighbourhood {
 
     /// Gives every point the diffusion weight of its fluid particle in `weight` (fluid order).
     pub fn set_diffusion_weights(&mut self, weight: &[f64]) {
-        self.packed.iter_mut().zip(&self.mirror).for_each(|(q, m)| q.diffusion_weight = weight[m.source as usize]);
+        self.diffusion_weight = self.mirror.iter().map(|m| weight[m.source as usize]).collect();
     }
 
     /// Gives every point the velocity of its fluid particle in (`u`, `v`) [m/s], mirrored for

@@ -107,8 +107,11 @@ pub fn rates(nb: &Neighbourhood, fluid: &Particles, c: &RateInputs, terms: Terms
 }
 
 /// The density rates [ρ̇…] over the pairs of `list` (kept at the same positions), with the
-/// neighbourhood's current velocities: the same figures as the density rates of [`Terms::All`].
+/// neighbourhood's current velocities: the same figures as the density rates of [`Terms::All`],
+/// unless the neighbourhood carries diffusion weights (each pair's diffusion times the smaller of
+/// its points').
 pub fn continuity_over(list: &PairList, nb: &Neighbourhood, fluid: &Particles, c: &RateInputs) -> Vec<f64> {
+    let weighted = !nb.diffusion_weight.is_empty();
     let (rates, _) = by_blocks(nb, |block, points, sums| {
         let kept = &list.blocks[block];
         let first = points.start;
@@ -118,7 +121,8 @@ pub fn continuity_over(list: &PairList, nb: &Neighbourhood, fluid: &Particles, c
             let mut drho = 0.0;
             for (&b, &f) in kept.b[start..end as usize].iter().zip(&kept.f[start..end as usize]) {
                 let b = b as usize;
-                let (ca, cb) = continuity(qa, &nb.packed[b], f, c);
+                let weight = if weighted { nb.diffusion_weight[a].min(nb.diffusion_weight[b]) } else { 1.0 };
+                let (ca, cb) = continuity(qa, &nb.packed[b], f, c, weight);
                 drho += ca;
                 if nb.fluid[b] {
                     sums[b - first][0] += cb;
@@ -152,9 +156,9 @@ pub fn surface_weight(kernel_sum: f64) -> f64 {
     ((kernel_sum - NONE) / (FULL - NONE)).clamp(0.0, 1.0)
 }
 
-/// Pair (a, b)'s terms of dρₐ/dt and dρ_b/dt: f = ∇W/r.
+/// Pair (a, b)'s terms of dρₐ/dt and dρ_b/dt: f = ∇W/r, the diffusion times `weight`.
 #[inline(always)]
-fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
+fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs, weight: f64) -> (f64, f64) {
     let (dx, dy) = (qa.x - qb.x, qa.y - qb.y);
     let div = f * ((qa.u - qb.u) * dx + (qa.v - qb.v) * dy);
     let (mut ca, mut cb) = (qb.m * div, qa.m * div);
@@ -162,7 +166,7 @@ fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs) -> (f64, f64) {
     if d.diffusion > 0.0 {
         // ψₐ_b·∇ₐW = −2 D f with D = (ρ_b − ρ_H,b) − (ρₐ − ρ_H,ₐ), and ψ_bₐ·∇_bW = +2 D f.
         let dynamic = qb.rho_dynamic - qa.rho_dynamic;
-        let diffused = 2.0 * d.diffusion * dynamic * f * qa.diffusion_weight.min(qb.diffusion_weight);
+        let diffused = 2.0 * d.diffusion * dynamic * f * weight;
         ca -= qb.volume() * diffused;
         cb += qa.volume() * diffused;
     }
@@ -263,7 +267,7 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
                     let visc = visc_a * qb.inv_rho * f * r2 / (r2 + eta2);
                     let (gx, gy) = (pres * dx + visc * du, pres * dy + visc * dv);
                     let (ca, cb) = match (MOMENTUM_ONLY, kernel_sum) {
-                        (false, _) => continuity(qa, qb, f, c),
+                        (false, _) => continuity(qa, qb, f, c, 1.0),
                         (true, true) => {
                             let w = kernel.w(r);
                             (qb.volume() * w, qa.volume() * w)
