@@ -118,8 +118,8 @@ fn harmonic_below_resonance_matches_linear_model() {
 }
 
 /// The same run on 1, 2 and 3 threads gives bitwise the same outputs, for both schemes and delta
-/// with `surface_diffusion = false` (their
-/// pair loops split the work into blocks that do not depend on the thread count).
+/// with `surface_diffusion = false` (their pair loops split the work into blocks that do not
+/// depend on the thread count).
 #[test]
 fn identical_on_one_two_and_three_threads() {
     let mut faded = delta(20, 1.5);
@@ -156,6 +156,18 @@ fn delta(nx: usize, fill: f64) -> Scene {
     s
 }
 
+/// 20 s of `scene` at rest: the final model, the outputs, and over the last 5 s the mean bottom
+/// force over the weight and the mean level at the walls [m].
+fn rest(scene: &Scene) -> (Model, Vec<slosh::Outputs>, f64, f64) {
+    let start = Model::new(scene).unwrap();
+    let weight = particles(&start).m.iter().sum::<f64>() * 9.81;
+    let (model, out) = run(start, 20.0, 0.01, |_| 0.0);
+    let last = &out[out.len() - 500..];
+    let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64 / weight;
+    let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
+    (model, out, bottom, level)
+}
+
 /// The `delta` scheme at rest for 20 s: the bottom carries the liquid's weight within 1.5 %
 /// (measured +0.21 %), the surface stays at its level within 0.1 Δx (measured over the last 5 s:
 /// +8.1 mm, 0.08 Δx), no escape, small spurious speeds. The level is what the density diffusion
@@ -169,13 +181,8 @@ fn delta(nx: usize, fill: f64) -> Scene {
 fn delta_hydrostatic_rest() {
     let h = 2.0;
     let scene = delta(30, h);
-    let start = Model::new(&scene).unwrap();
-    let weight = particles(&start).m.iter().sum::<f64>() * 9.81;
-    let (model, out) = run(start, 20.0, 0.01, |_| 0.0);
-    let last = &out[out.len() - 500..];
-    let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64;
-    assert!((bottom / weight - 1.0).abs() < 0.015, "bottom force / weight = {}", bottom / weight);
-    let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
+    let (model, out, bottom, level) = rest(&scene);
+    assert!((bottom - 1.0).abs() < 0.015, "bottom force / weight = {bottom}");
     assert!(level.abs() < 0.1 * scene.dx(), "the surface moved by {level} m");
     let p = particles(&model);
     let vmax = (0..p.u.len()).map(|i| p.u[i].hypot(p.v[i])).fold(0.0, f64::max);
@@ -191,13 +198,8 @@ fn delta_hydrostatic_rest() {
 fn delta_without_surface_diffusion_holds_the_level_at_rest() {
     let mut scene = delta(30, 2.0);
     scene.delta.surface_diffusion = false;
-    let start = Model::new(&scene).unwrap();
-    let weight = particles(&start).m.iter().sum::<f64>() * 9.81;
-    let (_, out) = run(start, 20.0, 0.01, |_| 0.0);
-    let last = &out[out.len() - 500..];
-    let bottom = last.iter().map(|o| -o.force_bottom).sum::<f64>() / last.len() as f64;
-    let level = last.iter().map(|o| 0.5 * (o.eta_left + o.eta_right)).sum::<f64>() / last.len() as f64;
-    assert!((bottom / weight - 1.0).abs() < 0.005, "bottom force / weight = {}", bottom / weight);
+    let (_, _, bottom, level) = rest(&scene);
+    assert!((bottom - 1.0).abs() < 0.005, "bottom force / weight = {bottom}");
     assert!(level.abs() < 0.03 * scene.dx(), "the surface moved by {level} m");
 }
 

@@ -253,8 +253,7 @@ fn draw_panel(
     );
     let _ =
         writeln!(svg, "<g clip-path=\"url(#{clip})\" fill=\"none\" stroke-width=\"1.4\" stroke-linejoin=\"round\">");
-    for (series, &next) in panel.series.iter().zip(COLOURS.iter().cycle()) {
-        let colour = series.colour.unwrap_or(next);
+    for (series, colour) in coloured(panel) {
         if series.style == Style::Markers {
             for (k, &(x, y)) in series.points.iter().enumerate().filter(|(_, (x, y))| x.is_finite() && y.is_finite()) {
                 let (px, py) = (f.px(x), f.py(y));
@@ -295,6 +294,12 @@ fn draw_panel(
     legend.draw(svg, right, f.top);
 }
 
+/// The panel's series with their colours: a series' own, else the next of [`COLOURS`] (the legend
+/// and the plot take them from here, so that they agree).
+fn coloured(panel: &Panel) -> impl Iterator<Item = (&Series, &'static str)> {
+    panel.series.iter().zip(COLOURS.iter().cycle()).map(|(s, &next)| (s, s.colour.unwrap_or(next)))
+}
+
 /// Approximate advance of one character [px]: at font size 12, and of the 14 px bold panel title.
 const CHAR: f64 = 6.8;
 const TITLE_CHAR: f64 = 8.6;
@@ -317,12 +322,9 @@ impl<'a> Legend<'a> {
 
     fn new(panel: &'a Panel, width: f64) -> Legend<'a> {
         // Series with a colour but nothing to show, or no label, have no entry (colours stay the series').
-        let entries: Vec<(&Series, &str, f64)> = panel
-            .series
-            .iter()
-            .zip(COLOURS.iter().cycle())
+        let entries: Vec<(&Series, &str, f64)> = coloured(panel)
             .filter(|(s, _)| !s.label.is_empty() && s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite()))
-            .map(|(s, &c)| (s, s.colour.unwrap_or(c), Self::SAMPLE + 5.0 + CHAR * s.label.chars().count() as f64))
+            .map(|(s, c)| (s, c, Self::SAMPLE + 5.0 + CHAR * s.label.chars().count() as f64))
             .collect();
         let span = |r: &std::ops::Range<usize>| Self::span(&entries[r.clone()]);
         let title = TITLE_CHAR * panel.title.chars().count() as f64 + Self::GAP;

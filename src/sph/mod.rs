@@ -504,18 +504,24 @@ mod tests {
         assert_eq!(pairs, all_pairs);
     }
 
-    /// With `delta.surface_diffusion = false` the momentum pass sums the kernel, Σ Vⱼ Wᵢⱼ: 1 in the
-    /// bulk of a lattice (the ghosts complete it at the walls and the bottom), about a half on its
-    /// surface, so that the diffusion's weight is 1 deep down and 0 on top; by default the slot
-    /// stays zero (`kept_pairs_give_the_full_loops_density_rates`).
-    #[test]
-    fn the_momentum_pass_sums_the_kernel_for_the_surface_weight() {
+    /// delta at nx = 30 with `delta.surface_diffusion = false`.
+    fn faded_delta() -> Scene {
         let mut scene = Scene {
             method: Method::Delta,
             sph: crate::scene::SphSettings { nx: 30, ..Default::default() },
             ..Scene::default()
         };
         scene.delta.surface_diffusion = false;
+        scene
+    }
+
+    /// With `delta.surface_diffusion = false` the momentum pass sums the kernel, Σ Vⱼ Wᵢⱼ: 1 in the
+    /// bulk of a lattice (the ghosts complete it at the walls and the bottom), about a half on its
+    /// surface, so that the diffusion's weight is 1 deep down and 0 on top; by default the slot
+    /// stays zero (`kept_pairs_give_the_full_loops_density_rates`).
+    #[test]
+    fn the_momentum_pass_sums_the_kernel_for_the_surface_weight() {
+        let scene = faded_delta();
         let model = SphModel::with_initial_surface(&scene, |_| 0.0);
         let (rates, _, _) = model.rates(&model.particles, 0.0, Terms::Momentum);
         let p = &model.particles;
@@ -539,12 +545,7 @@ mod tests {
     /// state the density rates change on the surface and nowhere two kernel radii below it.
     #[test]
     fn surface_weights_reach_the_diffusion_and_ghosts_carry_their_particles() {
-        let mut scene = Scene {
-            method: Method::Delta,
-            sph: crate::scene::SphSettings { nx: 30, ..Default::default() },
-            ..Scene::default()
-        };
-        scene.delta.surface_diffusion = false;
+        let scene = faded_delta();
         let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
         model.advance(0.3, &|_| 0.0).unwrap();
         let (rates, _, kept) = model.rates(&model.particles, 0.0, Terms::Momentum);
