@@ -29,9 +29,9 @@
 use crate::scene::{Method, Scene, TimeStepPolicy};
 
 /// Linear theory's record error over its Stokes ε: on the KOBE record at H = 2 m, A = 0.479 m gives
-/// ε = 0.141, and linear theory's measured error there is 0.650 (η_left; F_x 0.545). One record, one
+/// ε = 0.141, and linear theory's measured error there is 0.664 (η_left; F_x 0.545). One record, one
 /// fill: the factor holds for records of that length and kind, and the rule says so in the README.
-pub const LINEAR_RECORD_FACTOR: f64 = 4.60;
+pub const LINEAR_RECORD_FACTOR: f64 = 4.70;
 
 /// A `delta` configuration that `auto` can choose (adaptive Δt at [`Method::working_cfl`], the CFL
 /// of every run the table is measured from), with what the record case measured for it.
@@ -50,17 +50,16 @@ pub struct Candidate {
 
 /// The Pareto front of the record case's delta runs at delta's working CFL 1.5 (docs/accuracy.csv;
 /// a test checks it), cheapest first: each entry is more accurate than every cheaper configuration
-/// measured. h = 2Δx at nx = 30, 60 and 120, and h = 1.5Δx at nx = 60 (0.405 at 1.05 s/s, between
-/// h = 2Δx at nx = 30 and 60). The errors are as measured against the reference, which overstates
-/// them by its own error (≈ 0.09 in η_left, extrapolated) if the two are independent
-/// (√(0.273² − 0.090²) = 0.258 for nx = 60). The reference itself (nx = 240, ≈ 70 CPU s per
+/// measured: h = 2Δx at nx = 30, 60 and 120 (h = 1.5Δx at nx = 60, 0.455, is just behind nx = 30's
+/// 0.452). The errors are as measured against the reference, which overstates them by its own
+/// error (≈ 0.08 in η_left, extrapolated) if the two are independent (√(0.246² − 0.080²) = 0.232
+/// for nx = 60). The reference itself (nx = 240, ≈ 70 CPU s per
 /// simulated second) is not offered: its error is an extrapolation, not a measurement, and its cost
 /// is the chart's, not a design run's; ask for it by name (method delta, nx = 240).
-pub const DELTA_CANDIDATES: [Candidate; 4] = [
-    Candidate { nx: 30, smoothing_ratio: 2.0, error: 0.427, cost: 0.249 },
-    Candidate { nx: 60, smoothing_ratio: 1.5, error: 0.405, cost: 1.048 },
-    Candidate { nx: 60, smoothing_ratio: 2.0, error: 0.273, cost: 1.573 },
-    Candidate { nx: 120, smoothing_ratio: 2.0, error: 0.169, cost: 11.58 },
+pub const DELTA_CANDIDATES: [Candidate; 3] = [
+    Candidate { nx: 30, smoothing_ratio: 2.0, error: 0.452, cost: 0.278 },
+    Candidate { nx: 60, smoothing_ratio: 2.0, error: 0.246, cost: 1.670 },
+    Candidate { nx: 120, smoothing_ratio: 2.0, error: 0.174, cost: 13.44 },
 ];
 
 /// Coarsest resolution used when the liquid hits the roof.
@@ -188,15 +187,15 @@ mod tests {
         let c = choose(&s, 0.5, 0.05);
         assert_eq!(c.method, Method::Delta, "{c:?}");
         // A wave up to the roof needs SPH whatever the tolerance, at nx ≥ 60: the cheapest such
-        // candidate (h = 1.5Δx at nx = 60), though nx = 30 would meet the tolerance.
+        // candidate (h = 2Δx at nx = 60), though nx = 30 would meet the tolerance.
         let c = choose(&s, 1.2, 0.9);
         let picked = c.candidate.map(|c| (c.nx, c.smoothing_ratio));
-        assert_eq!((c.method, picked), (Method::Delta, Some((60, 1.5))), "{c:?}");
+        assert_eq!((c.method, picked), (Method::Delta, Some((60, 2.0))), "{c:?}");
         assert_eq!(choose(&s, 0.5, 0.5).candidate, Some(DELTA_CANDIDATES[0]));
         assert!(choose(&s, 0.5, 0.3).within_tolerance);
         // A tolerance nothing reaches: the most accurate candidate where linear theory is worse
-        // (A = 0.5 m: 0.68 against nx = 120's 0.169), linear theory where it is better (A = 8 cm:
-        // 0.109), and both choices say so.
+        // (A = 0.5 m: 0.69 against nx = 120's 0.174), linear theory where it is better (A = 8 cm:
+        // 0.111), and both choices say so.
         let c = choose(&s, 0.5, 1e-4);
         assert_eq!(c.candidate, DELTA_CANDIDATES.last().copied(), "{c:?}");
         assert!(!c.within_tolerance && c.reason.contains("warning: no model on offer"), "{c:?}");
@@ -205,7 +204,7 @@ mod tests {
         assert_eq!((c.method, c.within_tolerance), (Method::Linear, false), "{c:?}");
         assert!(c.reason.contains("warning") && c.reason.contains("the most accurate is linear"), "{c:?}");
         // At the roof linear theory is not on offer, however small its predicted error: not within
-        // the tolerance (0.135 ≤ 0.2), nor as the more accurate (0.135 < 0.169).
+        // the tolerance (0.138 ≤ 0.2), nor as the more accurate (0.138 < 0.174).
         let roof = Scene { fill_height: 2.9, ..s.clone() };
         let c = choose(&roof, 0.11, 0.2);
         assert!(c.linear_error < 0.14 && c.reason.contains("reaches the roof"), "{c:?}");
@@ -293,12 +292,12 @@ mod tests {
         let (resolved, choice) = resolve(&s, a, 0.05);
         assert_eq!(resolved.method, Method::Linear, "{choice:?}");
         // The record itself: linear theory's predicted error (0.650) is its measured one, above 0.3;
-        // delta at nx = 60, h = 2Δx, CFL 1.5 (0.273) is the cheapest within it.
+        // delta at nx = 60, h = 2Δx, CFL 1.5 (0.246) is the cheapest within it.
         let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.3);
         let picked = (resolved.method, resolved.sph.nx, resolved.delta.smoothing_ratio, resolved.sph.cfl);
         assert_eq!(picked, (Method::Delta, 60, 2.0, 1.5), "{choice:?}");
-        // At 0.2, nx = 120 (0.169).
+        // At 0.2, nx = 120 (0.174).
         let (tighter, _) = resolve(&s, a, 0.2);
         assert_eq!((tighter.sph.nx, tighter.delta.smoothing_ratio), (120, 2.0));
         let choice = choice.unwrap();

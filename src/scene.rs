@@ -212,11 +212,12 @@ pub struct DeltaSettings {
     pub artificial_viscosity: f64,
     /// Time integration.
     pub integrator: Integrator,
-    /// Whether the density diffusion acts at the free surface too (default). `false` fades it out
+    /// Whether the density diffusion acts at the free surface too. `false` (default) fades it out
     /// where the kernel is truncated (by the kernel sum Σ Vⱼ Wᵢⱼ, 1 in the bulk: full weight from
     /// 0.95, none below 0.8): measured at nx = 30 and 60, it stops the detected level's rise at rest,
     /// halves the numerical damping and cuts the record's η error at nx = 60 by a fifth (README,
-    /// *Accuracy*). Symplectic integrator only (its momentum pass sums the kernel).
+    /// *Accuracy*). `false` needs the symplectic integrator (its momentum pass sums the kernel); the
+    /// midpoint integrator takes `true`.
     pub surface_diffusion: bool,
 }
 
@@ -227,7 +228,7 @@ impl Default for DeltaSettings {
             diffusion: 0.1,
             artificial_viscosity: 0.0,
             integrator: Integrator::SymplecticEuler,
-            surface_diffusion: true,
+            surface_diffusion: false,
         }
     }
 }
@@ -254,7 +255,7 @@ pub enum Integrator {
 pub struct AutoSettings {
     /// Relative error the chosen model may have, on the scale of the record case's NRMS error (an FMU
     /// uses the experiment's tolerance if given). 0.2 by default: a round figure just above the most
-    /// accurate measured SPH configuration's record error (nx = 120, 0.169), so that it is met.
+    /// accurate measured SPH configuration's record error (nx = 120, 0.174), so that it is met.
     pub tolerance: f64,
     /// Expected wave amplitude at the walls [m], when no record is at hand to predict it (FMU).
     pub expected_amplitude: f64,
@@ -465,7 +466,7 @@ impl Scene {
                         field: "delta.surface_diffusion".into(),
                         value: "false".into(),
                         allowed:
-                            "needs delta.integrator = \"symplectic-euler\" (the midpoint integrator has no kernel sum)"
+                            "needs delta.integrator = \"symplectic-euler\"; with the midpoint integrator (it has no kernel sum) set delta.surface_diffusion = true"
                                 .into(),
                     });
                 }
@@ -604,15 +605,20 @@ mod tests {
         assert_eq!(err(&s).field, "probes[1]");
     }
 
-    /// The surface-faded diffusion needs the symplectic integrator's kernel sum; the scene file says so.
+    /// The surface-faded diffusion (the default) needs the symplectic integrator's kernel sum; a
+    /// scene file that picks the midpoint integrator alone is told what to set.
     #[test]
     fn surface_diffusion_off_needs_the_symplectic_integrator() {
-        let mut s: Scene = toml::from_str("method = \"delta\"\n[delta]\nsurface_diffusion = false").unwrap();
+        let s: Scene = toml::from_str("method = \"delta\"").unwrap();
+        assert!(!s.delta.surface_diffusion);
         s.validate().unwrap();
-        s.delta.integrator = Integrator::Midpoint;
+        let s: Scene = toml::from_str("method = \"delta\"\n[delta]\nintegrator = \"midpoint\"").unwrap();
         let e = err(&s);
         assert_eq!((e.field.as_str(), e.value.as_str()), ("delta.surface_diffusion", "false"));
-        assert!(e.allowed.contains("symplectic-euler"), "{e}");
+        assert!(e.allowed.contains("symplectic-euler") && e.allowed.contains("surface_diffusion = true"), "{e}");
+        let s: Scene =
+            toml::from_str("method = \"delta\"\n[delta]\nintegrator = \"midpoint\"\nsurface_diffusion = true").unwrap();
+        s.validate().unwrap();
     }
 
     #[test]

@@ -118,13 +118,13 @@ fn harmonic_below_resonance_matches_linear_model() {
 }
 
 /// The same run on 1, 2 and 3 threads gives bitwise the same outputs, for both schemes and delta
-/// with `surface_diffusion = false` (their pair loops split the work into blocks that do not
+/// with `surface_diffusion = true` too (their pair loops split the work into blocks that do not
 /// depend on the thread count).
 #[test]
 fn identical_on_one_two_and_three_threads() {
-    let mut faded = delta(20, 1.5);
-    faded.delta.surface_diffusion = false;
-    for scene in [seed(20, 1.5), delta(20, 1.5), faded] {
+    let mut diffused = delta(20, 1.5);
+    diffused.delta.surface_diffusion = true;
+    for scene in [seed(20, 1.5), delta(20, 1.5), diffused] {
         let go = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| run(Model::with_initial_mode(&scene, 0.05).unwrap(), 0.3, 0.05, |t| (3.0 * t).sin()).1)
@@ -168,39 +168,40 @@ fn rest(scene: &Scene) -> (Model, Vec<slosh::Outputs>, f64, f64) {
     (model, out, bottom, level)
 }
 
-/// The `delta` scheme at rest for 20 s: the bottom carries the liquid's weight within 1.5 %
-/// (measured +0.21 %), the surface stays at its level within 0.1 Δx (measured over the last 5 s:
-/// +8.1 mm, 0.08 Δx), no escape, small spurious speeds. The level is what the density diffusion
-/// decides: with its hydrostatic reference linearised, ρ0 b·x/c0² as in Fourtakas et al., the
-/// liquid sank 14.9 mm (at h = 1.5Δx). What is left rises with the kernel's width and falls with
-/// Δx (at t = 20 s, nx = 30): within ±2 mm at h = 1.5Δx, +8.6 mm at 2Δx, +13 mm at 2.5Δx; +4.3 mm
-/// at nx = 60, h = 2Δx; none without the diffusion. It is the diffusion at the free surface, where
-/// the kernel is truncated: Σ m/ρ stays within 0.03 mm of its start while the top row sinks 6 mm
-/// (k = 200, h = 2Δx: +5.4 and +2.7 mm at nx = 30 and 60).
+/// The `delta` scheme at rest for 20 s: the bottom carries the liquid's weight within 0.5 %
+/// (measured +0.19 %), the surface stays at its level within 0.03 Δx (measured over the last 5 s:
+/// +2.0 mm, 0.02 Δx), no escape, small spurious speeds. The level is what the density diffusion
+/// decides (`delta_with_surface_diffusion_lets_the_level_rise_at_rest`); its default fades it out
+/// where the kernel is truncated (`delta.surface_diffusion = false`).
 #[test]
 fn delta_hydrostatic_rest() {
     let h = 2.0;
     let scene = delta(30, h);
+    assert!(!scene.delta.surface_diffusion);
     let (model, out, bottom, level) = rest(&scene);
-    assert!((bottom - 1.0).abs() < 0.015, "bottom force / weight = {bottom}");
-    assert!(level.abs() < 0.1 * scene.dx(), "the surface moved by {level} m");
+    assert!((bottom - 1.0).abs() < 0.005, "bottom force / weight = {bottom}");
+    assert!(level.abs() < 0.03 * scene.dx(), "the surface moved by {level} m");
     let p = particles(&model);
     let vmax = (0..p.u.len()).map(|i| p.u[i].hypot(p.v[i])).fold(0.0, f64::max);
     assert!(vmax < 0.02 * (9.81 * h).sqrt(), "spurious speed {vmax} m/s");
     assert!(out.iter().all(|o| o.escaped == 0.0));
 }
 
-/// `delta.surface_diffusion = false` at rest, as `delta_hydrostatic_rest`: the diffusion faded out
-/// where the kernel is truncated, the level holds within 0.03 Δx (measured over the last 5 s:
-/// +2.0 mm against the default's +8.1 mm; at k = 200 +0.2 mm against +5.4 mm) and the bottom
-/// carries the weight within 0.5 % (measured +0.19 %).
+/// With the density diffusion at the free surface too (`delta.surface_diffusion = true`, the
+/// default until the chart was re-run with it off), as `delta_hydrostatic_rest`: the level rises by
+/// 0.05–0.1 Δx (measured +8.1 mm against the default's +2.0 mm; at k = 200 +5.4 against +0.2 mm).
+/// With the diffusion's hydrostatic reference linearised, ρ0 b·x/c0² as in Fourtakas et al., the
+/// liquid sank 14.9 mm instead (at h = 1.5Δx). The rise grows with the kernel's width and falls with
+/// Δx (at t = 20 s, nx = 30): within ±2 mm at h = 1.5Δx, +8.6 mm at 2Δx, +13 mm at 2.5Δx; +4.3 mm
+/// at nx = 60, h = 2Δx; none without the diffusion. It is the diffusion where the kernel is
+/// truncated: Σ m/ρ stays within 0.03 mm of its start while the top row sinks 6 mm.
 #[test]
-fn delta_without_surface_diffusion_holds_the_level_at_rest() {
+fn delta_with_surface_diffusion_lets_the_level_rise_at_rest() {
     let mut scene = delta(30, 2.0);
-    scene.delta.surface_diffusion = false;
+    scene.delta.surface_diffusion = true;
     let (_, _, bottom, level) = rest(&scene);
-    assert!((bottom - 1.0).abs() < 0.005, "bottom force / weight = {bottom}");
-    assert!(level.abs() < 0.03 * scene.dx(), "the surface moved by {level} m");
+    assert!((bottom - 1.0).abs() < 0.015, "bottom force / weight = {bottom}");
+    assert!((0.05..0.1).contains(&(level / scene.dx())), "the surface moved by {level} m");
 }
 
 /// The surface detector at the walls: a lattice whose surface is the plane of slope −a/g, the
@@ -271,13 +272,15 @@ fn delta_free_sloshing_is_accurate_and_barely_damped() {
 /// The delta scheme's two integrators (symplectic Euler, the default, and the midpoint one) give
 /// the same free sloshing: period and wall elevation agree closely (measured at nx = 20, CFL 1:
 /// periods within 10⁻⁶, elevations within 0.4 mm), and symplectic Euler also at CFL 1.9 (period
-/// within 2·10⁻⁵), beyond the midpoint integrator's limit (see `slosh bench stability`).
+/// within 2·10⁻⁵), beyond the midpoint integrator's limit (see `slosh bench stability`). Both
+/// diffuse at the surface too, the one diffusion the midpoint integrator has.
 #[test]
 fn delta_integrators_agree_on_free_sloshing() {
     use slosh::scene::{Integrator, TimeStepPolicy};
     let mut scene = delta(20, 2.0);
     scene.sph.time_step = TimeStepPolicy::Adaptive;
     scene.sph.cfl = 1.0;
+    scene.delta.surface_diffusion = true;
     let history = |integrator, cfl| {
         let mut s = scene.clone();
         s.delta.integrator = integrator;

@@ -438,6 +438,6 @@ mod tests {
         let note = fmu(&v, None).setup_note().unwrap();
         assert!(!note.warning && note.message.contains("nx = 120"), "the default tolerance 0.2: {note:?}");
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(1.5));
-        assert_eq!(sph(model(&v, Some(0.5))), Some((60, 1.5)), "waves up to the roof need SPH at nx ≥ 60");
+        assert_eq!(sph(model(&v, Some(0.5))), Some((60, 2.0)), "waves up to the roof need SPH at nx ≥ 60");
     }
 }

@@ -483,14 +483,16 @@ mod tests {
     use super::*;
 
     /// The continuity pass over kept pairs gives bitwise the density rates of the full pair loop at
-    /// the same state — it only skips the neighbour search and the kernel.
+    /// the same state — it only skips the neighbour search and the kernel (with the diffusion at
+    /// the surface too, as the full loop has no kernel sum to fade it with).
     #[test]
     fn kept_pairs_give_the_full_loops_density_rates() {
-        let scene = Scene {
+        let mut scene = Scene {
             method: Method::Delta,
             sph: crate::scene::SphSettings { nx: 20, ..Default::default() },
             ..Scene::default()
         };
+        scene.delta.surface_diffusion = true;
         let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
         model.advance(0.2, &|t| 0.5 * t).unwrap();
         let (all, all_pairs, _) = model.rates(&model.particles, 0.1, Terms::All);
@@ -504,7 +506,7 @@ mod tests {
         assert_eq!(pairs, all_pairs);
     }
 
-    /// delta at nx = 30 with `delta.surface_diffusion = false`.
+    /// delta at nx = 30 with `delta.surface_diffusion = false` (the default, said for the tests).
     fn faded_delta() -> Scene {
         let mut scene = Scene {
             method: Method::Delta,
@@ -517,8 +519,8 @@ mod tests {
 
     /// With `delta.surface_diffusion = false` the momentum pass sums the kernel, Σ Vⱼ Wᵢⱼ: 1 in the
     /// bulk of a lattice (the ghosts complete it at the walls and the bottom), about a half on its
-    /// surface, so that the diffusion's weight is 1 deep down and 0 on top; by default the slot
-    /// stays zero (`kept_pairs_give_the_full_loops_density_rates`).
+    /// surface, so that the diffusion's weight is 1 deep down and 0 on top; with the diffusion at the
+    /// surface too the slot stays zero (`kept_pairs_give_the_full_loops_density_rates`).
     #[test]
     fn the_momentum_pass_sums_the_kernel_for_the_surface_weight() {
         let scene = faded_delta();

@@ -11,7 +11,8 @@
 //!   ρ0 b·(xⱼ − xᵢ)/c0² (Fourtakas'): the Tait curve's slope at the bottom differs from 1/c0² by 2.9 %
 //!   at k = 200 and 13 % at k = 40, and diffusing that remainder was measured to sink the liquid
 //!   at rest (k = 40, nx = 30: mean level −14.9 mm in 20 s, +1.7 mm through the equation of
-//!   state; `delta_hydrostatic_rest` in `tests/sph.rs`). With `delta.surface_diffusion = false`
+//!   state; `delta_with_surface_diffusion_lets_the_level_rise_at_rest` in `tests/sph.rs`). With
+//!   `delta.surface_diffusion = false` (the default)
 //!   each pair's diffusion is weighted by the smaller of its points' [`surface_weight`]s (none
 //!   where the kernel is truncated);
 //! - duᵢ/dt = −Σ mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ²) ∇ᵢWᵢⱼ + Σ mⱼ (μᵢ+μⱼ)/(ρᵢρⱼ) (xᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + 0.01h²) uᵢⱼ
