@@ -53,7 +53,7 @@ pub struct Candidate {
 /// measured: h = 2Δx at nx = 30, 60 and 120 (h = 1.5Δx at nx = 60, 0.455, is just behind nx = 30's
 /// 0.452). The errors are as measured against the reference, which overstates them by its own
 /// error (≈ 0.08 in η_left, extrapolated) if the two are independent (√(0.246² − 0.080²) = 0.232
-/// for nx = 60). The reference itself (nx = 240, ≈ 70 CPU s per
+/// for nx = 60). The reference itself (nx = 240, ≈ 93 CPU s per
 /// simulated second) is not offered: its error is an extrapolation, not a measurement, and its cost
 /// is the chart's, not a design run's; ask for it by name (method delta, nx = 240).
 pub const DELTA_CANDIDATES: [Candidate; 3] = [
@@ -291,7 +291,7 @@ mod tests {
         let a = linear_peak(&s, &|t| weak.at(t), weak.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.05);
         assert_eq!(resolved.method, Method::Linear, "{choice:?}");
-        // The record itself: linear theory's predicted error (0.650) is its measured one, above 0.3;
+        // The record itself: linear theory's predicted error (0.664) is its measured one, above 0.3;
         // delta at nx = 60, h = 2Δx, CFL 1.5 (0.246) is the cheapest within it.
         let a = linear_peak(&s, &|t| kobe.at(t), kobe.duration()).unwrap();
         let (resolved, choice) = resolve(&s, a, 0.3);
