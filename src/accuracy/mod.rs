@@ -226,10 +226,10 @@ impl Plan {
     /// show its convergence; delta at nx = 120, h = 1.5Δx (CFL 1) is run beside them, to show that
     /// 1.5Δx approaches it only slowly. (The reference was nx = 120 at h = 2.5Δx, CFL 1, until a
     /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 3
-    /// CPU hours (AMD EPYC, two benchmark processes side by side; the record case alone 1.8 hours, its
-    /// reference ≈ 64 minutes). Seed at
-    /// nx = 60 with the paper's Δt is run by the paper's study (`examples/paper_study.toml`). The
-    /// dam break runs to nx = 240, where delta's front has converged (nx = 360 moves it ≤ 0.7 %).
+    /// CPU hours (AMD EPYC, two benchmark processes side by side; the record case alone 1.8 hours,
+    /// its reference ≈ 64 minutes). Seed at nx = 60 with the paper's Δt is run by the paper's study
+    /// (`examples/paper_study.toml`). The dam break runs to nx = 240, where delta's front has
+    /// converged (nx = 360 moves it ≤ 0.7 %).
     pub fn full() -> Plan {
         use Method::{Delta, Seed};
         use TimeStepPolicy::{Adaptive, Fixed};

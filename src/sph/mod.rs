@@ -506,7 +506,8 @@ mod tests {
         assert_eq!(pairs, all_pairs);
     }
 
-    /// delta at nx = 30 with `delta.surface_diffusion = false` (the default, said for the tests).
+    /// delta at nx = 30 with `delta.surface_diffusion = false`, the default, set explicitly because
+    /// the tests below are about it.
     fn faded_delta() -> Scene {
         let mut scene = Scene {
             method: Method::Delta,
