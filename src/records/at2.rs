@@ -1,7 +1,9 @@
 //! PEER `.AT2` acceleration files (values in g).
 //!
 //! Four header lines, then the samples, free-format (usually five per line, sometimes in E
-//! notation). Line 4 holds the sample count and interval, in one of two layouts:
+//! notation). Line 3 says what the samples are (`ACCELERATION TIME SERIES IN UNITS OF G`; PEER
+//! also writes velocity and displacement files in the same layout, `.VT2` and `.DT2`, which must not
+//! be read as accelerations). Line 4 holds the sample count and interval, in one of two layouts:
 //! - NGA-West1: `1991    0.0100    NPTS, DT`
 //! - NGA-West2 (and the older PEER database): `NPTS=   1991, DT=   .0100 SEC, ...`
 
@@ -20,6 +22,7 @@ pub(super) fn parse(text: &str, file: &str, units: Option<Units>) -> Result<(f64
             format!("the header ends early: expected {HEADER_LINES} header lines, found {}", lines.len()),
         ));
     }
+    check_quantity(file, lines[2])?;
     let (npts, dt) = count_and_interval(file, lines[HEADER_LINES - 1])?;
     let mut values = Vec::with_capacity(npts);
     let mut last_line = HEADER_LINES;
@@ -45,6 +48,24 @@ pub(super) fn parse(text: &str, file: &str, units: Option<Units>) -> Result<(f64
         ));
     }
     Ok((dt, values))
+}
+
+/// That header line 3 declares accelerations in units of g.
+fn check_quantity(file: &str, line: &str) -> Result<(), RecordError> {
+    let upper = line.to_ascii_uppercase();
+    let in_g = upper.split_once("UNITS OF").is_some_and(|(_, units)| units.trim() == "G");
+    if upper.contains("ACCELERATION") && in_g {
+        return Ok(());
+    }
+    Err(RecordError::at_line(
+        file,
+        3,
+        format!(
+            "the header declares '{}': a PEER .AT2 record must hold accelerations in units of g \
+             ('ACCELERATION TIME SERIES IN UNITS OF G')",
+            line.trim()
+        ),
+    ))
 }
 
 /// NPTS and DT [s] from header line 4, in either layout.
@@ -103,6 +124,9 @@ NPTS=      6, DT=   .0050 SEC,   0 POLE @    30.00000 HZ,  -5 POLE @      .05000
   0.25
 ";
 
+    /// A header line 3 that passes.
+    const G: &str = "ACCELERATION TIME SERIES IN UNITS OF G";
+
     fn err(text: &str) -> String {
         parse(text, "x.AT2", None).unwrap_err().to_string()
     }
@@ -138,13 +162,37 @@ NPTS=      6, DT=   .0050 SEC,   0 POLE @    30.00000 HZ,  -5 POLE @      .05000
 
     #[test]
     fn missing_header_values_are_errors() {
-        assert!(err("a\nb\nc\n\n1 2\n").starts_with("x.AT2: line 4: expected NPTS and DT"), "{}", err("a\nb\nc\n\n"));
-        assert!(err("a\nb\nc\nNPTS= 3, SEC\n1 2 3\n").starts_with("x.AT2: line 4: expected NPTS and DT"));
-        assert!(err("a\nb\nc\n3\n1 2 3\n").starts_with("x.AT2: line 4: expected NPTS and DT"));
-        assert_eq!(err("a\nb\nc\nNPTS= 3.5, DT= .01\n1\n"), "x.AT2: line 4: NPTS '3.5' is not a positive whole number");
-        assert_eq!(err("a\nb\nc\n0 0.01 NPTS, DT\n"), "x.AT2: line 4: NPTS '0' is not a positive whole number");
-        assert_eq!(err("a\nb\nc\nNPTS= 3, DT= .O1 SEC\n1 2 3\n"), "x.AT2: line 4: '.O1' is not a finite number");
-        assert_eq!(err("a\nb\nc\n3 -0.01 NPTS, DT\n1 2 3\n"), "x.AT2: line 4: DT = -0.01 s must be positive");
+        let e = |line4: &str| err(&format!("a\nb\n{G}\n{line4}"));
+        assert!(e("\n1 2\n").starts_with("x.AT2: line 4: expected NPTS and DT"), "{}", e("\n1 2\n"));
+        assert!(e("NPTS= 3, SEC\n1 2 3\n").starts_with("x.AT2: line 4: expected NPTS and DT"));
+        assert!(e("3\n1 2 3\n").starts_with("x.AT2: line 4: expected NPTS and DT"));
+        assert_eq!(e("NPTS= 3.5, DT= .01\n1\n"), "x.AT2: line 4: NPTS '3.5' is not a positive whole number");
+        assert_eq!(e("0 0.01 NPTS, DT\n"), "x.AT2: line 4: NPTS '0' is not a positive whole number");
+        assert_eq!(e("NPTS= 3, DT= .O1 SEC\n1 2 3\n"), "x.AT2: line 4: '.O1' is not a finite number");
+        assert_eq!(e("3 -0.01 NPTS, DT\n1 2 3\n"), "x.AT2: line 4: DT = -0.01 s must be positive");
+    }
+
+    /// Velocity or displacement files share the layout, and an acceleration in other units would be
+    /// read as g: the header's line 3 must say acceleration in g.
+    #[test]
+    fn refuses_what_is_not_acceleration_in_g() {
+        for line3 in [
+            "VELOCITY TIME SERIES IN UNITS OF CM/S",
+            "DISPLACEMENT TIME SERIES IN UNITS OF CM",
+            "ACCELERATION TIME SERIES IN UNITS OF CM/S2",
+            "ACCELERATION TIME SERIES IN UNITS OF GAL",
+            "",
+        ] {
+            let text = WEST2.replace("ACCELERATION TIME SERIES IN UNITS OF G", line3);
+            assert_eq!(
+                err(&text),
+                format!(
+                    "x.AT2: line 3: the header declares '{line3}': a PEER .AT2 record must hold accelerations \
+                     in units of g ('ACCELERATION TIME SERIES IN UNITS OF G')"
+                )
+            );
+        }
+        assert!(parse(&WEST1.replace("UNITS OF G", "units of g"), "x.AT2", None).is_ok());
     }
 
     #[test]
@@ -153,7 +201,10 @@ NPTS=      6, DT=   .0050 SEC,   0 POLE @    30.00000 HZ,  -5 POLE @      .05000
             err(&WEST1.replace("  0.124363E-01", "")),
             "x.AT2: line 6: the file ends after 6 samples, but NPTS = 7"
         );
-        assert_eq!(err("a\nb\nc\n5 0.01 NPTS, DT\n"), "x.AT2: line 4: the file ends after 0 samples, but NPTS = 5");
+        assert_eq!(
+            err(&format!("a\nb\n{G}\n5 0.01 NPTS, DT\n")),
+            "x.AT2: line 4: the file ends after 0 samples, but NPTS = 5"
+        );
         assert_eq!(err(&format!("{WEST2}  9.0\n")), "x.AT2: line 7: more samples than NPTS = 6 (extra value '9.0')");
     }
 

@@ -223,7 +223,7 @@ mod tests {
 
     #[test]
     fn read_dispatches_on_extension_and_converts_to_si() {
-        with_file("a.at2", "h1\nh2\nh3\n2 0.02 NPTS, DT\n0.5 -1.0\n", |path| {
+        with_file("a.at2", "h1\nh2\nACCELERATION TIME SERIES IN UNITS OF G\n2 0.02 NPTS, DT\n0.5 -1.0\n", |path| {
             let r = read(path, None).unwrap();
             assert_eq!(r.name, format!("slosh-records-{}-a", std::process::id()));
             assert_eq!(r.dt, 0.02);
