@@ -167,7 +167,7 @@ impl<M: FmuModel> Instance<M> {
         if self.state.model.is_none() {
             let model = M::initialize(self.values(), self.state.experiment).map_err(|e| Failure::error(e.0))?;
             self.state.model = Some(model);
-            self.update_outputs()?;
+            self.update_outputs().map_err(|f| Failure::error(f.message))?;
         }
         Ok(())
     }
@@ -182,6 +182,9 @@ impl<M: FmuModel> Instance<M> {
                 outputs.len(),
                 slots.len()
             )));
+        }
+        if let Some((i, v)) = slots.iter().zip(&outputs).find(|(_, v)| !v.is_finite()) {
+            return Err(Failure::discard(format!("output {} = {v} is not finite", self.table.variables()[*i].name)));
         }
         for (i, v) in slots.into_iter().zip(outputs) {
             self.state.values[i] = Value::Real(v);
@@ -328,6 +331,8 @@ impl<M: FmuModel> Instance<M> {
             )));
         }
         self.ensure_model()?;
+        // A step whose outputs are not finite (an input finite but far out of range) is undone.
+        let before = self.state.model.clone();
         let State { model, values, derivatives, .. } = &mut self.state;
         let inputs = Inputs { values: Values { table: &self.table, slots: values }, derivatives };
         let result = match model {
@@ -339,12 +344,26 @@ impl<M: FmuModel> Instance<M> {
         match result {
             Ok(()) => {
                 self.state.time = t + h;
-                self.update_outputs()
+                let Err(failure) = self.update_outputs() else { return Ok(()) };
+                // The failed update left the outputs of the start of the step in place.
+                (self.state.model, self.state.time, self.state.phase) = (before, now, StepFailed);
+                Err(Failure::discard(format!(
+                    "step from t = {t} s by {h} s undone, the model stays at t = {now} s: {}",
+                    failure.message
+                )))
             }
             Err(StepFailure { last_good_time, message }) => {
                 self.state.time = last_good_time;
                 self.state.phase = StepFailed;
-                self.update_outputs()?;
+                if let Err(failure) = self.update_outputs() {
+                    // A last good state that is not: back to the start of the step (whose outputs
+                    // the failed update left in place).
+                    (self.state.model, self.state.time) = (before, now);
+                    return Err(Failure::discard(format!(
+                        "step from t = {t} s by {h} s failed ({message}) and is undone, the model stays at t = {now} s: {}",
+                        failure.message
+                    )));
+                }
                 Err(Failure::discard(format!(
                     "step from t = {t} s by {h} s failed, the model stays at its last good state at t = {last_good_time} s: {message}"
                 )))
@@ -484,6 +503,28 @@ mod tests {
         assert!(i.wants_to_terminate().unwrap());
         assert_eq!(x(&mut i), 51.0, "outputs of the last good state");
         assert_eq!(i.do_step(0.75, 0.1).unwrap_err().status, ERROR, "no step after a failed one");
+    }
+
+    /// A step that overflows the outputs (reviewer's report: the linear tank under a_x = 1e300
+    /// returned fmi2OK with an infinite kinetic energy, and its state could not be read back) is
+    /// undone: fmi2Discard, the state before the step kept.
+    #[test]
+    fn a_step_to_non_finite_outputs_is_undone() {
+        let mut i = running();
+        i.set(BaseType::Real, &[0], vec![Value::Real(2.0)]).unwrap();
+        i.do_step(0.0, 0.5).unwrap();
+        i.set(BaseType::Real, &[0], vec![Value::Real(99.0)]).unwrap();
+        let f = i.do_step(0.5, 1e307).unwrap_err();
+        assert_eq!(f.status, DISCARD);
+        assert!(
+            f.message.ends_with("undone, the model stays at t = 0.5 s: output x = inf is not finite"),
+            "{}",
+            f.message
+        );
+        assert_eq!((i.phase(), i.last_successful_time().unwrap()), (StepFailed, 0.5));
+        assert_eq!(x(&mut i), 1.0, "outputs of the state before the step");
+        let state = i.get_state().unwrap();
+        assert_eq!(state.model.as_ref().map(|m| m.x), Some(1.0), "the model before the step");
     }
 
     #[test]
