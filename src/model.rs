@@ -125,7 +125,15 @@ impl Outputs {
                 self.moment_base,
             ),
             (ch("roof_pressure_max", "Pa", "Largest liquid pressure on the roof"), self.roof_pressure_max),
-            (ch("roof_contact", "1", "1 when the liquid touches the roof, else 0"), self.roof_contact),
+            (
+                ch(
+                    "roof_contact",
+                    "1",
+                    "1 when the liquid touches the roof, else 0 (linear: 1 from the first time its surface reaches \
+                     the roof, beyond which linear theory does not hold)",
+                ),
+                self.roof_contact,
+            ),
             (ch("kinetic_energy", "J", "Kinetic energy of the liquid in the tank frame"), self.kinetic_energy),
             (ch("dt", "s", "Last internal time step"), self.dt),
             (ch("particles", "1", "Number of fluid particles (0 for the linear model)"), self.particles),
@@ -154,7 +162,10 @@ pub trait TankModel {
     /// Current simulated time [s].
     fn time(&self) -> f64;
     /// Advances to exactly `t_end` [s]. `a_x(t)` gives the base acceleration [m/s²] at any time in
-    /// [time(), t_end]. On failure the model is left at its last good state.
+    /// [time(), t_end]. The outputs hold the input last sampled (the impulsive pressure; `linear`
+    /// a_x(t_end), SPH the last step's start), and `t_end == time()` only samples a_x(time()): how a
+    /// run starts with the input at its start time. On failure the model is left at its last good
+    /// state.
     fn advance(&mut self, t_end: f64, a_x: Acceleration<'_>) -> Result<(), SolverError>;
     /// Observes the current state.
     fn outputs(&self) -> Outputs;

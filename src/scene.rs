@@ -371,15 +371,16 @@ fn positive(field: &str, value: f64) -> Result<(), SceneError> {
 }
 
 impl Scene {
-    /// Reads a scene from TOML (`.toml`) or JSON (any other extension), then validates it.
+    /// Reads a scene from TOML (`.toml`, any case) or JSON (any other extension). Not validated:
+    /// the caller validates once it has applied its own settings (a command line's flags override
+    /// the file's values, and a value the flags replace need not be valid).
     pub fn from_file(path: &std::path::Path) -> Result<Scene, crate::Error> {
         let text = std::fs::read_to_string(path).map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))?;
-        let scene: Scene = if path.extension().is_some_and(|e| e == "toml") {
+        let scene: Scene = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
             toml::from_str(&text).map_err(|e| crate::Error::Parse(format!("{}: {e}", path.display())))?
         } else {
             serde_json::from_str(&text).map_err(|e| crate::Error::Parse(format!("{}: {e}", path.display())))?
         };
-        scene.validate()?;
         Ok(scene)
     }
 

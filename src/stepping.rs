@@ -21,7 +21,7 @@ pub fn output_times(duration: f64, interval: f64) -> Vec<f64> {
 }
 
 /// Advances `model` through the output times, calling `record(model, k, a_x(t_k))` at each of them
-/// (k = 0 before the first step). Within [t_k, t_k+1] the model sees `a_x` itself (`linear`) or the
+/// (k = 0 before the first step, once the model has sampled a_x(t_0)). Within [t_k, t_k+1] the model sees `a_x` itself (`linear`) or the
 /// constant a_x(t_k) (`hold`). Stops at the first solver failure and returns it, the model then
 /// being at its last good state, already recorded.
 pub fn step_through<M: TankModel, E>(
@@ -31,6 +31,10 @@ pub fn step_through<M: TankModel, E>(
     a_x: Acceleration<'_>,
     mut record: impl FnMut(&M, usize, f64) -> Result<(), E>,
 ) -> Result<Option<SolverError>, E> {
+    // The first row's outputs hold the input at the start (the impulsive pressure of a_x(t0)).
+    if let Err(e) = model.advance(times[0], a_x) {
+        return Ok(Some(e));
+    }
     record(model, 0, a_x(times[0]))?;
     for (k, window) in times.windows(2).enumerate() {
         let (t0, t1) = (window[0], window[1]);
@@ -107,11 +111,12 @@ mod tests {
             assert_eq!(*row, (k, t, 100.0 * t), "row k is at t_k with the input a_x(t_k)");
         }
         let times = output_times(0.05, 0.01);
+        // The model samples the input at t_0 first (an advance to its own time), then every step's.
         let midpoints: Vec<f64> = times.windows(2).map(|w| 100.0 * (0.5 * (w[0] + w[1]))).collect();
-        assert_eq!(model.seen, midpoints);
+        assert_eq!(model.seen, [&[0.0][..], &midpoints].concat());
         let (model, _, _) = probe(InputMode::Hold, f64::INFINITY);
         let starts: Vec<f64> = times.windows(2).map(|w| 100.0 * w[0]).collect();
-        assert_eq!(model.seen, starts);
+        assert_eq!(model.seen, [&[0.0][..], &starts].concat());
     }
 
     #[test]

@@ -273,3 +273,52 @@ fn auto_picks_linear_for_weak_and_sph_for_violent_motion() {
     let quiet = slosh(&dir, &[&args[..], &["--out", "quiet.csv"]].concat());
     assert!(quiet.status.success() && stderr(&quiet).is_empty(), "{}", stderr(&quiet));
 }
+
+/// A negative number after a space is the option's value, checked by its range (clap took `-1` for
+/// an unknown flag).
+#[test]
+fn negative_values_reach_the_range_checks() {
+    let e = bad_input("negative-fill", &["run", "--method", "linear", "--harmonic", "1:1", "--fill", "-1"]);
+    assert!(e.contains("fill_height = -1: must be > 0"), "{e}");
+    let e = bad_input("negative-probe", &["run", "--method", "linear", "--harmonic", "1:1", "--probe", "-0.5"]);
+    assert!(e.contains("probes[0] = -0.5"), "{e}");
+}
+
+/// A system file sets its own times, parameters and inputs: the one-FMU options are refused, not
+/// ignored.
+#[test]
+fn a_system_file_refuses_the_one_fmu_options() {
+    let dir = workdir("cosim-options");
+    std::fs::write(dir.join("system.toml"), "stop = 1.0\nstep = 0.1\n").unwrap();
+    let out = slosh(&dir, &["cosim", "system.toml", "--stop", "2", "--param", "mass=1", "--out", "o.csv"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("system.toml: --stop, --param apply to running one FMU"), "{}", stderr(&out));
+    assert!(!dir.join("o.csv").exists());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Linear theory past the roof says nothing of the liquid: the run says so on stderr.
+#[test]
+fn linear_theory_past_the_roof_is_warned_of() {
+    let dir = workdir("linear-roof");
+    let out = slosh(&dir, &["run", "--method", "linear", "--harmonic", "5:0.5", "--duration", "10", "-q"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).starts_with("warning: linear theory's surface reached the roof at t = "), "{}", stderr(&out));
+    let out = slosh(&dir, &["run", "--method", "linear", "--harmonic", "0.1:0.5", "--duration", "10", "-q"]);
+    assert!(out.status.success() && out.stderr.is_empty(), "{}", stderr(&out));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The flags replace the scene file's values before anything is checked, and `.TOML` is TOML.
+#[test]
+fn a_scene_value_a_flag_replaces_need_not_be_valid() {
+    let dir = workdir("scene-override");
+    std::fs::write(dir.join("TANK.TOML"), "method = \"linear\"\nfill_height = 5.0\n").unwrap();
+    let args = ["run", "--scene", "TANK.TOML", "--harmonic", "0.1:0.5", "--duration", "0.02", "-q"];
+    let out = slosh(&dir, &[&args[..], &["--fill", "1"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = slosh(&dir, &args);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("fill_height = 5"), "{}", stderr(&out));
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -296,8 +296,13 @@ fn time_rules_and_bad_input_leave_the_last_good_state() {
     let e = m.advance(0.5, &|_| 0.1).unwrap_err();
     assert_eq!(e.cause, FailureCause::TimeBackwards { requested: 0.5, current: 1.0 });
     assert_eq!(e.time, 1.0);
-    m.advance(1.0, &|_| panic!("a no-op step must not sample a_x")).unwrap();
+    // An advance to the current time only samples a_x there (the outputs' impulsive part).
+    m.advance(1.0, &|_| 0.1).unwrap();
     assert_eq!(m.outputs(), before);
+    m.advance(1.0, &|_| 0.2).unwrap();
+    assert_eq!(m.outputs().force_impulsive, 2.0 * before.force_impulsive);
+    assert_eq!((m.time(), m.outputs().kinetic_energy), (1.0, before.kinetic_energy), "the state did not move");
+    m.advance(1.0, &|_| 0.1).unwrap();
     // a_x turns non-finite at t = 1.5: the model stops at its last sub-step before it.
     let e = m.advance(2.0, &|t| if t < 1.5 { 0.1 } else { f64::NAN }).unwrap_err();
     assert!(matches!(e.cause, FailureCause::NonFinite(_)), "{e}");

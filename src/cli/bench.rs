@@ -28,6 +28,7 @@ enum BenchCommand {
 }
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 struct SpeedArgs {
     /// SPH method to time
     #[arg(long, default_value = "seed")]

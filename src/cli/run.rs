@@ -43,7 +43,8 @@ fn parse_harmonic(text: &str) -> Result<Harmonic, String> {
 }
 
 #[derive(clap::Args, Debug)]
-#[command(group = clap::ArgGroup::new("excitation").args(["record", "harmonic", "free_decay"]))]
+// Negative numbers are values, so that their range check names the option (`--fill -1`).
+#[command(group = clap::ArgGroup::new("excitation").args(["record", "harmonic", "free_decay"]), allow_negative_numbers = true)]
 pub struct RunArgs {
     /// Scene file, TOML or JSON; the flags below override its values [default: the paper's tank, 3 m × 3 m, H = 2 m, method seed]
     #[arg(long, value_name = "FILE")]
@@ -55,13 +56,13 @@ pub struct RunArgs {
     #[arg(long, value_name = "AMP_m/s2:FREQ_Hz", value_parser = parse_harmonic, allow_hyphen_values = true)]
     harmonic: Option<Harmonic>,
     /// Free decay, no base motion, from the first sloshing mode η = A·cos(πx/L) at rest
-    #[arg(long, value_name = "AMPLITUDE_m", allow_negative_numbers = true)]
+    #[arg(long, value_name = "AMPLITUDE_m")]
     free_decay: Option<f64>,
-    /// Units of the record's values, overriding what the file declares
+    /// Units of the record's values, for a CSV whose header declares none; a file that declares units must agree
     #[arg(long, conflicts_with_all = ["harmonic", "free_decay"])]
     units: Option<Units>,
     /// Multiplies the base acceleration (record, harmonic) by FACTOR
-    #[arg(long, value_name = "FACTOR", default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
     scale: f64,
     /// Model of the liquid
     #[arg(long)]
@@ -281,9 +282,19 @@ fn simulate(args: &RunArgs, plan: &Plan) -> Result<(), Failure> {
         None => None,
     };
     let mut history = Vec::new();
+    // When the linear model's surface first left the tank: past it, linear theory says nothing.
+    let mut left_the_tank: Option<(f64, &str)> = None;
     let progress = Progress::new(plan.times[plan.times.len() - 1], !args.quiet);
     let record = |model: &Model, k: usize, a: f64| -> Result<(), Failure> {
         let outputs = model.outputs();
+        if let (Model::Linear(_), None) = (model, left_the_tank) {
+            let lowest = outputs.eta_probes.iter().fold(outputs.eta_left.min(outputs.eta_right), |m, &e| m.min(e));
+            if outputs.roof_contact > 0.0 {
+                left_the_tank = Some((plan.times[k], "reached the roof"));
+            } else if lowest <= -scene.fill_height {
+                left_the_tank = Some((plan.times[k], "fell to the bottom"));
+            }
+        }
         let mut row = outputs.values();
         row.push(a);
         csv.write(plan.times[k], &row)?;
@@ -321,6 +332,12 @@ fn simulate(args: &RunArgs, plan: &Plan) -> Result<(), Failure> {
         if let Some(series) = &vtk {
             println!("{} particle snapshots → {}", series.len(), series.collection_path().display());
         }
+    }
+    if let Some((t, what)) = left_the_tank {
+        eprintln!(
+            "warning: linear theory's surface {what} at t = {t} s: the wave is beyond the linear model, whose \
+             results from there on are not the liquid's; --method delta (or auto) models it"
+        );
     }
     match failure {
         Some(e) => Err(e.into()),

@@ -11,6 +11,7 @@ use std::process::ExitCode;
 
 /// Arguments of `slosh cosim`.
 #[derive(Clone, Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct CosimArgs {
     /// A system description (.toml), or an FMU (.fmu or an unpacked FMU folder) to run alone.
     pub target: PathBuf,
@@ -40,6 +41,19 @@ pub struct CosimArgs {
     pub quiet: bool,
 }
 
+/// The one-FMU options given, as `--stop, --param` (None if none): a system file would ignore them.
+fn single_fmu_options(args: &CosimArgs) -> Option<String> {
+    let given = [
+        ("--stop", args.stop.is_some()),
+        ("--step", args.step.is_some()),
+        ("--start", args.start != 0.0),
+        ("--input", args.input.is_some()),
+        ("--param", !args.params.is_empty()),
+    ];
+    let names: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+    (!names.is_empty()).then(|| names.join(", "))
+}
+
 fn is_system_file(target: &std::path::Path) -> bool {
     target.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"))
 }
@@ -47,11 +61,18 @@ fn is_system_file(target: &std::path::Path) -> bool {
 /// Runs `slosh cosim`; prints what was written, or the error (exit code 1).
 pub fn main_cosim(args: CosimArgs) -> ExitCode {
     let result = if is_system_file(&args.target) {
-        run_system(
-            &args.target,
-            &RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone() },
-        )
-        .map_err(|e| e.to_string())
+        match single_fmu_options(&args) {
+            Some(given) => Err(format!(
+                "{}: {given} apply to running one FMU; a system file sets its own (start, stop, step, \
+                 [[fmu]] parameters, [[source]] inputs)",
+                args.target.display()
+            )),
+            None => run_system(
+                &args.target,
+                &RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone() },
+            )
+            .map_err(|e| e.to_string()),
+        }
     } else {
         match (args.stop, args.step, &args.out) {
             (Some(stop), Some(step), Some(out)) => run_fmu(

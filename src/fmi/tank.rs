@@ -288,7 +288,10 @@ impl FmuModel for TankFmu {
             warning: !c.within_tolerance,
             message: format!("method auto → {} ({source} tolerance): {}", scene.method.name(), c.reason),
         });
-        let model = Model::new(&scene).map_err(|e| ModelError(e.to_string()))?;
+        let mut model = Model::new(&scene).map_err(|e| ModelError(e.to_string()))?;
+        // The outputs at the start time hold the input set before it (the impulsive force of a_x).
+        let a = values.real(vr::A_X)?;
+        model.advance(0.0, &|_| a).map_err(|e| ModelError(format!("a_x = {a}: {e}")))?;
         let (folder, interval) = (values.string(vr::VTK_FOLDER)?, values.real(vr::VTK_INTERVAL)?);
         let snapshots = if folder.is_empty() {
             None
@@ -381,6 +384,27 @@ mod tests {
         set(&t, &mut v, "fill_height", Value::Real(3.5));
         let e = TankFmu::initialize(Values { table: &t, slots: &v }, Experiment::default()).unwrap_err();
         assert!(e.0.contains("fill_height = 3.5") && e.0.contains("< tank.height = 3"), "{e}");
+    }
+
+    /// The outputs at the start time hold the input set before it: the linear model's impulsive
+    /// force −m_i a_x at t0 is already there, the same as a nanosecond later (reviewer's report: it
+    /// jumped from 0 at the first step).
+    #[test]
+    fn start_outputs_hold_the_start_input() {
+        let (t, mut v) = start_values();
+        set(&t, &mut v, "method", Value::Integer(item(&Method::Linear)));
+        set(&t, &mut v, "a_x", Value::Real(1.0));
+        let impulsive = |fmu: &TankFmu| {
+            let o = fmu.outputs();
+            let channels = Outputs::channels(MAX_PROBES);
+            o[channels.iter().position(|c| c.name == "force_impulsive").unwrap()]
+        };
+        let mut fmu = TankFmu::initialize(Values { table: &t, slots: &v }, Experiment::default()).unwrap();
+        let at_start = impulsive(&fmu);
+        assert!(at_start < -3000.0, "−m_i a_x with m_i ≈ 3.6 t: {at_start}");
+        let derivatives = Default::default();
+        fmu.do_step(Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives }, 0.0, 1e-9).unwrap();
+        assert!((impulsive(&fmu) / at_start - 1.0).abs() < 1e-6, "{} against {at_start}", impulsive(&fmu));
     }
 
     /// Particle snapshots: one at the start and one per interval, into the folder; refused for the

@@ -46,7 +46,7 @@ pub struct LinearModel {
     q: Vec<f64>,
     /// Their rates q̇_n [m/s].
     q_dot: Vec<f64>,
-    /// Base acceleration a_x at `time` [m/s²]: the last value `advance` sampled (0 before any step),
+    /// Base acceleration a_x at `time` [m/s²]: the last value `advance` sampled (0 before any),
     /// used for the impulsive pressure in the outputs.
     a_x: f64,
     /// Last internal sub-step [s] (0 before any step).
@@ -128,7 +128,7 @@ impl TankModel for LinearModel {
 
     /// Sub-steps uniformly, each at most 1/20 of the shortest kept period, sampling `a_x` at
     /// `time()` and at every sub-step end (the last one exactly `t_end`); the result is exact when
-    /// a_x is linear between the samples. `t_end == time()` does nothing.
+    /// a_x is linear between the samples. `t_end == time()` only samples a_x there.
     fn advance(&mut self, t_end: f64, a_x: Acceleration<'_>) -> Result<(), SolverError> {
         if !t_end.is_finite() {
             return Err(self.fail(FailureCause::NonFinite("requested end time")));
@@ -137,6 +137,11 @@ impl TankModel for LinearModel {
             return Err(self.fail(FailureCause::TimeBackwards { requested: t_end, current: self.time }));
         }
         if t_end == self.time {
+            let a = a_x(t_end);
+            if !a.is_finite() {
+                return Err(self.fail(FailureCause::NonFinite("base acceleration a_x")));
+            }
+            self.a_x = a;
             return Ok(());
         }
         let (t0, span) = (self.time, t_end - self.time);

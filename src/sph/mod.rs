@@ -68,7 +68,8 @@ pub struct SphModel {
     time: f64,
     /// The last step [s] (None before the first step).
     last_dt: Option<f64>,
-    /// Base acceleration at the last step [m/s²], for the outputs' body force.
+    /// Base acceleration at the start of the last step, or as sampled by an `advance` to the current
+    /// time [m/s²], for the outputs' body force.
     last_ax: f64,
     /// Particles that crossed a wall and were put back, since the start.
     escaped: usize,
@@ -403,6 +404,14 @@ impl TankModel for SphModel {
                 time: self.time,
                 cause: FailureCause::TimeBackwards { requested: t_end, current: self.time },
             });
+        }
+        if t_end == self.time {
+            let a = a_x(t_end);
+            if !a.is_finite() {
+                return Err(SolverError { time: self.time, cause: FailureCause::NonFinite("base acceleration a_x") });
+            }
+            self.last_ax = a;
+            return Ok(());
         }
         // The steps run on a worker of the current thread pool: a step has one or two parallel pair
         // loops, and each started from outside the pool would hand work across threads (measured:
