@@ -1,5 +1,6 @@
 //! `slosh sweep` end to end, on the linear method (fast): resuming after an interruption or a
-//! damaged case file gives the uninterrupted summary; a bad record fails only its own cases.
+//! damaged case file gives the uninterrupted summary; a bad record or a failing solver fails only its
+//! own cases, each reported, and the sweep exits with 3.
 
 use slosh::sweep::figures::{Extremes, HYSTERESIS, dominant_wave_amplitude};
 use std::collections::BTreeMap;
@@ -121,8 +122,24 @@ fn a_missing_or_corrupt_record_fails_only_its_own_cases() {
         dir.join("bad.csv").display()
     );
     let file = sweep_file(&dir, &extra);
-    let out = slosh(&["sweep", file.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success());
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_slosh")).args(["sweep", file.to_str().unwrap(), "--quiet"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(3), "some cases failed");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.stdout.is_empty(), "--quiet prints no closing line");
+    let reported: Vec<&str> = stderr.lines().filter(|l| l.starts_with("failed ")).collect();
+    assert_eq!(reported.len(), 4, "{stderr}");
+    for r in &reported {
+        assert!(
+            r.starts_with("failed GONE_") && r.contains("no-such.csv")
+                || r.starts_with("failed BAD_") && r.contains("'zero'"),
+            "{r}"
+        );
+    }
+    assert!(
+        stderr.contains("error: 4 of 8 cases failed; the summary") && stderr.contains("sweep_summary.csv"),
+        "{stderr}"
+    );
     let rows = summary(&dir.join("out/sweep_summary.csv"));
     assert_eq!(rows.len(), 8);
     for row in &rows {
@@ -140,6 +157,46 @@ fn a_missing_or_corrupt_record_fails_only_its_own_cases() {
         }
     }
     assert_eq!(case_files(&dir).len(), 4, "only the good records' cases wrote files");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_failing_solver_fails_its_case_with_exit_code_3_and_keeps_its_partial_file() {
+    // The seed scheme at CFL 2 blows up within 0.1 s at nx = 20; the linear case beside it runs.
+    let dir = workdir("solver");
+    let text = format!(
+        r#"output = "out"
+[records]
+KOBE = {{ path = "{}" }}
+[methods]
+linear = {{ method = "linear" }}
+seed = {{ method = "seed", nx = [20], scene = {{ sph = {{ time_step = "adaptive", cfl = 2 }} }} }}
+[[matrix]]
+fills = [2.0]
+duration = 1.0
+"#,
+        records().join("KOBE_SHI000.csv").display()
+    );
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, text).unwrap();
+    for quiet in [false, true] {
+        let mut args = vec!["sweep", file.to_str().unwrap()];
+        args.extend(quiet.then_some("-q"));
+        let out = Command::new(env!("CARGO_BIN_EXE_slosh")).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(3), "{args:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let reported: Vec<&str> = stderr.lines().filter(|l| l.starts_with("failed ")).collect();
+        assert_eq!(reported.len(), 1, "{args:?}: {stderr}");
+        assert!(reported[0].starts_with("failed KOBE_x1_H2_seed_nx20_t1-"), "{}", reported[0]);
+        assert!(reported[0].contains(": solver failed at t = "), "{}", reported[0]);
+        assert!(stderr.contains("error: 1 of 2 cases failed"), "{stderr}");
+        let rows = summary(&dir.join("out/sweep_summary.csv"));
+        let status: Vec<(&str, &str)> = rows.iter().map(|r| (r["method"].as_str(), r["status"].as_str())).collect();
+        assert_eq!(status, [("linear", "ok"), ("seed", "failed")]);
+        assert!(rows[1]["error"].starts_with("solver failed at t = "), "{:?}", rows[1]);
+        let key = &rows[1]["case"];
+        assert!(dir.join(format!("out/{key}.csv.partial")).exists(), "the rows up to the failure are kept");
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

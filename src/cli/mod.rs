@@ -1,7 +1,9 @@
 //! The `slosh` command line: argument parsing and exit codes. Each subcommand lives in its own file.
 //!
 //! Exit codes: 0 success; 1 bad input (arguments, scene, record, files); 2 the solver failed — the
-//! results up to the last good state are written before exiting.
+//! results up to the last good state are written before exiting; 3 a sweep ran but some of its
+//! cases failed (their record, solver or files) — each is reported on stderr, and the summary and
+//! the other cases' files are written.
 
 mod bench;
 mod fmu;
@@ -45,6 +47,9 @@ enum Failure {
     /// The solver stopped; the results up to its last good state were written.
     #[error("solver failed {0}")]
     Solver(#[from] slosh::SolverError),
+    /// A sweep ran to its end, but these of its cases failed; the summary lists them with their errors.
+    #[error("{failed} of {total} cases failed; the summary {summary} lists them", summary = .summary.display())]
+    Cases { failed: usize, total: usize, summary: std::path::PathBuf },
 }
 
 impl From<slosh::output::WriteError> for Failure {
@@ -58,6 +63,7 @@ impl Failure {
         match self {
             Failure::Input(_) => ExitCode::from(1),
             Failure::Solver(_) => ExitCode::from(2),
+            Failure::Cases { .. } => ExitCode::from(3),
         }
     }
 }

@@ -25,7 +25,7 @@ pub struct SweepArgs {
     /// Print the cases as JSON lines (key, files, record, scale, duration, scene) and run nothing
     #[arg(long)]
     list: bool,
-    /// No progress bar and no closing line
+    /// No progress bar and no closing line (failed cases are still reported, on stderr)
     #[arg(long, short)]
     quiet: bool,
 }
@@ -69,6 +69,13 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     })
     .map_err(|e| Error::Invalid(e.to_string()))?;
     bar.finish_and_clear();
+    // Even with --quiet: a script that silences the progress must still learn which cases failed
+    // and why. Before the summary is written, so that a summary that cannot be written loses none.
+    for r in &results {
+        if let Outcome::Failed(e) = &r.outcome {
+            eprintln!("failed {}: {e}", r.case.key);
+        }
+    }
     sweep::summary::write(&summary, &results).map_err(Error::Io)?;
     let count = |f: fn(&Outcome) -> bool| results.iter().filter(|r| f(&r.outcome)).count();
     let ran = count(|o| matches!(o, Outcome::Done { reused: false, .. }));
@@ -82,11 +89,9 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             start.elapsed().as_secs_f64(),
             summary.display()
         );
-        for r in &results {
-            if let Outcome::Failed(e) = &r.outcome {
-                eprintln!("failed {}: {e}", r.case.key);
-            }
-        }
+    }
+    if failed > 0 {
+        return Err(Failure::Cases { failed, total: results.len(), summary });
     }
     Ok(())
 }
