@@ -1,6 +1,6 @@
 //! `slosh sweep` end to end, on the linear method (fast): resuming after an interruption or a
 //! damaged case file gives the uninterrupted summary; a bad record or a failing solver fails only its
-//! own cases, each reported, and the sweep exits with 3.
+//! own cases, each reported, and the sweep exits with 3; a matrix without cases is bad input.
 
 use slosh::sweep::figures::{Extremes, HYSTERESIS, dominant_wave_amplitude};
 use std::collections::BTreeMap;
@@ -196,6 +196,28 @@ duration = 1.0
         assert!(rows[1]["error"].starts_with("solver failed at t = "), "{:?}", rows[1]);
         let key = &rows[1]["case"];
         assert!(dir.join(format!("out/{key}.csv.partial")).exists(), "the rows up to the failure are kept");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_sweep_without_cases_is_bad_input_naming_the_empty_table() {
+    let dir = workdir("no-cases");
+    let file = sweep_file(&dir, "");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let records = text.find("[records]").unwrap()..text.find("[methods]").unwrap();
+    let methods = text.find("[methods]").unwrap()..text.find("[[matrix]]").unwrap();
+    for (table, empty) in [
+        ("records", text.replace(&text[records], "[records]\n")),
+        ("methods", text.replace(&text[methods], "[methods]\n")),
+    ] {
+        std::fs::write(&file, empty).unwrap();
+        let out =
+            Command::new(env!("CARGO_BIN_EXE_slosh")).args(["sweep", file.to_str().unwrap(), "-q"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{table}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains(&format!("sweep.toml: {table} = {{}}: name at least one")), "{e}");
+        assert!(!dir.join("out").exists(), "nothing is run or written");
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

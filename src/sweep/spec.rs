@@ -23,7 +23,8 @@
 //!
 //! A case's scene is the base scene, deep-merged with its method's `scene` table, with `method`,
 //! `fill_height` and `sph.nx` set; it is then read as a [`Scene`] (unknown fields are errors) and
-//! validated. A case listed by two blocks is run once.
+//! validated. A case listed by two blocks is run once. A file whose matrix has no cases (an empty
+//! `[records]` or `[methods]` table, an empty list in a block) is an error, not a sweep of nothing.
 
 use super::SweepError;
 use crate::scene::{Method, Scene};
@@ -134,6 +135,22 @@ impl SweepSpec {
         if f.matrix.is_empty() {
             return Err(invalid("matrix".into(), "[]".into(), "at least one [[matrix]] block is needed"));
         }
+        // Every case is a record × a method: with either table empty the matrix has no cases, and a
+        // sweep that runs nothing is a mistake in the file, not a success.
+        if f.records.is_empty() {
+            return Err(invalid(
+                "records".into(),
+                "{}".into(),
+                "name at least one record, e.g. KOBE = { path = \"records/KOBE_SHI000.csv\" }",
+            ));
+        }
+        if f.methods.is_empty() {
+            return Err(invalid(
+                "methods".into(),
+                "{}".into(),
+                "name at least one method, e.g. linear = { method = \"linear\" }",
+            ));
+        }
         let names: Vec<&String> = f.records.keys().collect();
         let records: Vec<RecordSpec> = f
             .records
@@ -144,10 +161,24 @@ impl SweepSpec {
         for (b, block) in f.matrix.iter().enumerate() {
             let field = |name: &str| format!("matrix[{b}].{name}");
             let chosen_records: Vec<&String> = match &block.records {
+                Some(list) if list.is_empty() => {
+                    return Err(invalid(
+                        field("records"),
+                        "[]".into(),
+                        "list at least one record, or leave records out for all",
+                    ));
+                }
                 Some(list) => list.iter().collect(),
                 None => names.clone(),
             };
             let chosen_methods: Vec<&String> = match &block.methods {
+                Some(list) if list.is_empty() => {
+                    return Err(invalid(
+                        field("methods"),
+                        "[]".into(),
+                        "list at least one method, or leave methods out for all",
+                    ));
+                }
                 Some(list) => list.iter().collect(),
                 None => f.methods.keys().collect(),
             };
@@ -165,6 +196,13 @@ impl SweepSpec {
                 })?;
                 let entry = &f.records[name];
                 let scales = entry.scales.clone().unwrap_or_else(|| vec![1.0]);
+                if scales.is_empty() {
+                    return Err(invalid(
+                        format!("records.{name}.scales"),
+                        "[]".into(),
+                        "list at least one scale factor, or leave scales out (1.0)",
+                    ));
+                }
                 if let Some(s) = scales.iter().find(|s| !s.is_finite()) {
                     return Err(invalid(format!("records.{name}.scales"), s.to_string(), "must be finite numbers"));
                 }
@@ -335,5 +373,22 @@ duration = 5.0
         assert!(e.contains("methods.linear.nx") && e.contains("no particles"), "{e}");
         let e = SweepSpec::parse("output = 1", "f.toml", Path::new("")).unwrap_err().to_string();
         assert!(e.starts_with("cannot parse f.toml"), "{e}");
+    }
+
+    #[test]
+    fn a_matrix_without_cases_is_an_error_naming_what_is_empty() {
+        let parse = |text: String| SweepSpec::parse(&text, "f.toml", Path::new("")).unwrap_err().to_string();
+        let records = FILE.find("[records]").unwrap()..FILE.find("[methods]").unwrap();
+        let e = parse(FILE.replace(&FILE[records], "[records]\n"));
+        assert!(e.contains("f.toml: records = {}: name at least one record"), "{e}");
+        let methods = FILE.find("[methods]").unwrap()..FILE.find("[[matrix]]").unwrap();
+        let e = parse(FILE.replace(&FILE[methods], "[methods]\n"));
+        assert!(e.contains("f.toml: methods = {}: name at least one method"), "{e}");
+        let e = parse(FILE.replace("records = [\"B\"]", "records = []"));
+        assert!(e.contains("matrix[1].records = []: list at least one record"), "{e}");
+        let e = parse(FILE.replace("methods = [\"linear\"]", "methods = []"));
+        assert!(e.contains("matrix[0].methods = []: list at least one method"), "{e}");
+        let e = parse(FILE.replace("scales = [1.0, 2.0]", "scales = []"));
+        assert!(e.contains("records.A.scales = []: list at least one scale factor"), "{e}");
     }
 }
