@@ -1,6 +1,7 @@
 //! `slosh sweep` end to end, on the linear method (fast): resuming after an interruption or a
 //! damaged case file gives the uninterrupted summary; a bad record or a failing solver fails only its
-//! own cases, each reported, and the sweep exits with 3; a matrix without cases is bad input.
+//! own cases, each reported, and the sweep exits with 3; a matrix without cases is bad input; the
+//! design-code columns are of the part of the record a case simulated.
 
 use slosh::sweep::figures::{Extremes, HYSTERESIS, dominant_wave_amplitude};
 use std::collections::BTreeMap;
@@ -218,6 +219,35 @@ fn a_sweep_without_cases_is_bad_input_naming_the_empty_table() {
         let e = String::from_utf8_lossy(&out.stderr);
         assert!(e.contains(&format!("sweep.toml: {table} = {{}}: name at least one")), "{e}");
         assert!(!dir.join("out").exists(), "nothing is run or written");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn the_design_columns_are_of_the_part_of_the_record_a_case_simulated() {
+    // KOBE's first 4 s as a record of its own: its cases (4 s, the whole of it) and KOBE's (cut at
+    // 4 s) are driven by the same motion, so their spectra and code heights agree. The first 4 s
+    // are almost still (S_a(T₁) ≈ 9e-5 g); the whole 41 s of KOBE gives 0.24–0.28 g at these fills.
+    let dir = workdir("design");
+    let kobe: Vec<&str> = include_str!("../records/KOBE_SHI000.csv").lines().collect();
+    assert_eq!(kobe[401].split(',').next(), Some("4.0000"));
+    std::fs::write(dir.join("kobe4.csv"), kobe[..=401].join("\n")).unwrap();
+    let extra = format!("KOBE4 = {{ path = \"{}\" }}", dir.join("kobe4.csv").display());
+    let file = sweep_file(&dir, &extra);
+    slosh(&["sweep", file.to_str().unwrap(), "--quiet"]);
+    let rows = summary(&dir.join("out/sweep_summary.csv"));
+    let cell = |record: &str, fill: &str, column: &str| -> f64 {
+        let row = rows.iter().find(|r| r["record"] == record && r["fill_m"] == fill).unwrap();
+        assert_eq!(row["duration_s"], "4");
+        row[column].parse().unwrap()
+    };
+    for fill in ["1.5", "2.7"] {
+        let sa = cell("KOBE", fill, "sa_t1_g");
+        assert!(sa > 0.0 && sa < 1e-3, "H = {fill}: S_a(T1) of KOBE's first 4 s is {sa} g");
+        for column in ["sa_t1_g", "d_housner_m", "d_aci_m"] {
+            let (cut, own) = (cell("KOBE", fill, column), cell("KOBE4", fill, column));
+            assert!((cut / own - 1.0).abs() < 1e-9, "H = {fill}, {column}: {cut} vs {own}");
+        }
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

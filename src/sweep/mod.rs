@@ -69,7 +69,8 @@ pub enum Outcome {
 pub struct CaseResult {
     pub case: Case,
     pub outcome: Outcome,
-    /// The codes' convective wave heights (None if the record could not be read).
+    /// The codes' convective wave heights for the part of the record the case simulates, its
+    /// first `case.duration` seconds (None if the record could not be read).
     pub design: Option<ConvectiveWave>,
 }
 
@@ -152,10 +153,16 @@ pub fn run(
                     let index = next.fetch_add(1, Ordering::SeqCst);
                     let Some(case) = plan.cases.get(index) else { break };
                     let record = &plan.records[case.spec.record];
+                    let design = match (record, case.duration) {
+                        (Ok(r), Some(duration)) => {
+                            Some(ConvectiveWave::of(&case.spec.scene, r, case.spec.scale, duration))
+                        }
+                        _ => None,
+                    };
                     let result = CaseResult {
                         case: case.clone(),
                         outcome: pool.install(|| outcome(case, record, &started, budget)),
-                        design: record.as_ref().ok().map(|r| ConvectiveWave::of(&case.spec.scene, r, case.spec.scale)),
+                        design,
                     };
                     on_done(&result);
                     *slots[index].lock().expect("no thread panics holding a slot") = Some(result);

@@ -2,6 +2,8 @@
 //!
 //! Numbers are written with Rust's shortest round-trip text, so two summaries of the same results
 //! are equal as text; an empty cell is a figure the case does not have (not run, failed, no wall time).
+//! The design-code columns (`sa_t1_g`, `d_housner_m`, `d_aci_m`) are of the part of the record the
+//! case simulated, up to its `duration_s` ([`super::design`]).
 
 use super::case::write_atomically;
 use super::{CaseResult, Outcome};
