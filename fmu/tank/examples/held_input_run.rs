@@ -43,6 +43,10 @@ fn main() {
         })
         .collect();
     let mut model = Model::new(&scene).unwrap_or_else(|e| fail(e.to_string()));
+    // The start's outputs hold the start's input, as the FMU's do after fmi2ExitInitializationMode.
+    if let Some(&(_, a)) = samples.first() {
+        model.advance(0.0, &|_| a).unwrap_or_else(|e| fail(e.to_string()));
+    }
     let names: Vec<String> = Outputs::channels(MAX_PROBES).into_iter().map(|c| c.name).collect();
     println!("{}", names.join(","));
     println!("{}", row(&model));
