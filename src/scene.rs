@@ -5,6 +5,7 @@
 //! validated once by [`Scene::validate`], whose errors name the field, the value and what is allowed.
 
 use serde::{Deserialize, Serialize};
+use std::ops::RangeBounds;
 
 /// The rigid rectangular tank. The model is 2-D in the x–y plane; `width` is the out-of-plane
 /// thickness that turns forces per metre into forces [N].
@@ -358,6 +359,63 @@ pub struct SceneError {
 /// The fewest particle rows in the fill depth that still give a meaningful SPH column.
 pub const MIN_ROWS: usize = 4;
 
+/// The fixed ranges of the scene values the tank FMU exposes, in one table: [`Scene::validate`] checks
+/// them and the FMU declares them as `min`/`max` ([`crate::fmi::tank`]), so that a tool can check values before
+/// the scene is built. Ranges that depend on other values (fill_height < tank.height, probes ≤
+/// tank.length, the fewest particle rows sph.nx gives in the fill depth) are the validation's alone.
+pub mod limits {
+    use super::MIN_ROWS;
+    use std::ops::Bound::{self, Excluded, Included, Unbounded};
+    use std::ops::RangeInclusive;
+
+    /// A range of reals, each end included, excluded or open (it is a `RangeBounds<f64>`).
+    pub type Interval = (Bound<f64>, Bound<f64>);
+
+    const POSITIVE: Interval = (Excluded(0.0), Unbounded);
+    const NON_NEGATIVE: Interval = (Included(0.0), Unbounded);
+
+    /// `tank.length`, `tank.height` and `tank.width` [m].
+    pub const TANK_SIZE: Interval = POSITIVE;
+    /// `fill_height` [m], also < tank.height.
+    pub const FILL_HEIGHT: Interval = POSITIVE;
+    pub const DENSITY: Interval = POSITIVE;
+    pub const VISCOSITY: Interval = NON_NEGATIVE;
+    pub const GRAVITY: Interval = POSITIVE;
+    /// `probes[i]` [m], also ≤ tank.length.
+    pub const PROBE: Interval = NON_NEGATIVE;
+    /// `sph.nx`, which must also give [`MIN_ROWS`] rows in the fill depth.
+    pub const SPH_NX: RangeInclusive<usize> = MIN_ROWS..=4000;
+    /// `sph.dt` [s].
+    pub const SPH_DT: Interval = (Excluded(0.0), Included(0.01));
+    pub const SPH_CFL: Interval = (Excluded(0.0), Included(2.0));
+    pub const LINEAR_MODES: RangeInclusive<usize> = 1..=500;
+    /// `linear.damping_ratio`: underdamped modes.
+    pub const LINEAR_DAMPING_RATIO: Interval = (Included(0.0), Excluded(1.0));
+    pub const AUTO_TOLERANCE: Interval = (Excluded(0.0), Excluded(1.0));
+    /// `auto.expected_amplitude` [m].
+    pub const AUTO_EXPECTED_AMPLITUDE: Interval = NON_NEGATIVE;
+
+    /// The values of the ends (`None` where open), whether included or not.
+    pub fn ends(range: &Interval) -> (Option<f64>, Option<f64>) {
+        let value = |b: &Bound<f64>| match b {
+            Included(v) | Excluded(v) => Some(*v),
+            Unbounded => None,
+        };
+        (value(&range.0), value(&range.1))
+    }
+
+    /// The range for people: `> 0`, `≥ 0 and < 1`, ….
+    pub fn describe(range: &Interval) -> String {
+        let end = |b: &Bound<f64>, included: &str, excluded: &str| match b {
+            Included(v) => Some(format!("{included} {v}")),
+            Excluded(v) => Some(format!("{excluded} {v}")),
+            Unbounded => None,
+        };
+        let ends: Vec<String> = [end(&range.0, "≥", ">"), end(&range.1, "≤", "<")].into_iter().flatten().collect();
+        ends.join(" and ")
+    }
+}
+
 fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Result<(), SceneError> {
     if ok && value.is_finite() {
         Ok(())
@@ -366,8 +424,12 @@ fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Resul
     }
 }
 
-fn positive(field: &str, value: f64) -> Result<(), SceneError> {
-    check(field, value, value > 0.0, "must be a finite number > 0")
+/// Checks `value` against a range of [`limits`]; `note` follows the range in the message (a unit,
+/// a reason). A range open at one end asks for a finite number: infinity is refused too.
+fn within(field: &str, value: f64, range: limits::Interval, note: &str) -> Result<(), SceneError> {
+    use std::ops::Bound::Unbounded;
+    let finite = if range.0 == Unbounded || range.1 == Unbounded { "a finite number " } else { "" };
+    check(field, value, range.contains(&value), format!("must be {finite}{}{note}", limits::describe(&range)))
 }
 
 impl Scene {
@@ -386,24 +448,28 @@ impl Scene {
 
     /// Checks every value; the first one out of range is reported.
     pub fn validate(&self) -> Result<(), SceneError> {
-        positive("tank.length", self.tank.length)?;
-        positive("tank.height", self.tank.height)?;
-        positive("tank.width", self.tank.width)?;
+        within("tank.length", self.tank.length, limits::TANK_SIZE, "")?;
+        within("tank.height", self.tank.height, limits::TANK_SIZE, "")?;
+        within("tank.width", self.tank.width, limits::TANK_SIZE, "")?;
         check(
             "fill_height",
             self.fill_height,
-            self.fill_height > 0.0 && self.fill_height < self.tank.height,
-            format!("must be > 0 and < tank.height = {}", self.tank.height),
+            limits::FILL_HEIGHT.contains(&self.fill_height) && self.fill_height < self.tank.height,
+            format!("must be {} and < tank.height = {}", limits::describe(&limits::FILL_HEIGHT), self.tank.height),
         )?;
-        positive("fluid.density", self.fluid.density)?;
-        check("fluid.viscosity", self.fluid.viscosity, self.fluid.viscosity >= 0.0, "must be a finite number ≥ 0")?;
-        positive("gravity", self.gravity)?;
+        within("fluid.density", self.fluid.density, limits::DENSITY, "")?;
+        within("fluid.viscosity", self.fluid.viscosity, limits::VISCOSITY, "")?;
+        within("gravity", self.gravity, limits::GRAVITY, "")?;
         for (i, &x) in self.probes.iter().enumerate() {
             check(
                 &format!("probes[{i}]"),
                 x,
-                (0.0..=self.tank.length).contains(&x),
-                format!("must lie in the tank, 0 ≤ x ≤ tank.length = {}", self.tank.length),
+                limits::PROBE.contains(&x) && x <= self.tank.length,
+                format!(
+                    "must lie in the tank, {} and ≤ tank.length = {}",
+                    limits::describe(&limits::PROBE),
+                    self.tank.length
+                ),
             )?;
         }
         if !(4..=100_000).contains(&self.wall_points) {
@@ -433,18 +499,8 @@ impl Scene {
             }
             Method::Auto => {
                 self.validate_linear()?;
-                check(
-                    "auto.tolerance",
-                    self.auto.tolerance,
-                    self.auto.tolerance > 0.0 && self.auto.tolerance < 1.0,
-                    "must be > 0 and < 1",
-                )?;
-                check(
-                    "auto.expected_amplitude",
-                    self.auto.expected_amplitude,
-                    self.auto.expected_amplitude >= 0.0,
-                    "must be a finite number ≥ 0 [m]",
-                )
+                within("auto.tolerance", self.auto.tolerance, limits::AUTO_TOLERANCE, "")?;
+                within("auto.expected_amplitude", self.auto.expected_amplitude, limits::AUTO_EXPECTED_AMPLITUDE, " [m]")
             }
             Method::Delta => {
                 self.validate_sph()?;
@@ -478,39 +534,35 @@ impl Scene {
 
     fn validate_linear(&self) -> Result<(), SceneError> {
         let l = &self.linear;
-        if !(1..=500).contains(&l.modes) {
+        if !limits::LINEAR_MODES.contains(&l.modes) {
             return Err(SceneError {
                 field: "linear.modes".into(),
                 value: l.modes.to_string(),
-                allowed: "must be between 1 and 500".into(),
+                allowed: format!("must be between {} and {}", limits::LINEAR_MODES.start(), limits::LINEAR_MODES.end()),
             });
         }
-        check(
-            "linear.damping_ratio",
-            l.damping_ratio,
-            (0.0..1.0).contains(&l.damping_ratio),
-            "must be ≥ 0 and < 1 (underdamped modes)",
-        )
+        within("linear.damping_ratio", l.damping_ratio, limits::LINEAR_DAMPING_RATIO, " (underdamped modes)")
     }
 
     fn validate_sph(&self) -> Result<(), SceneError> {
         let s = &self.sph;
         let rows = self.fill_rows();
-        if s.nx < MIN_ROWS || rows < MIN_ROWS || s.nx > 4000 {
+        if !limits::SPH_NX.contains(&s.nx) || rows < MIN_ROWS {
             let dx_needed = self.fill_height / MIN_ROWS as f64;
-            let nx_min = (self.tank.length / dx_needed).ceil().max(MIN_ROWS as f64);
+            let nx_min = (self.tank.length / dx_needed).ceil().max(*limits::SPH_NX.start() as f64);
             return Err(SceneError {
                 field: "sph.nx".into(),
                 value: s.nx.to_string(),
                 allowed: format!(
                     "gives {rows} particle rows in the fill depth {} m; at least {MIN_ROWS} rows are needed \
-                     (nx ≥ {nx_min}), and nx ≤ 4000",
-                    self.fill_height
+                     (nx ≥ {nx_min}), and nx ≤ {}",
+                    self.fill_height,
+                    limits::SPH_NX.end()
                 ),
             });
         }
-        check("sph.dt", s.dt, s.dt > 0.0 && s.dt <= 0.01, "must be > 0 and ≤ 0.01 s")?;
-        check("sph.cfl", s.cfl, s.cfl > 0.0 && s.cfl <= 2.0, "must be > 0 and ≤ 2")?;
+        within("sph.dt", s.dt, limits::SPH_DT, " s")?;
+        within("sph.cfl", s.cfl, limits::SPH_CFL, "")?;
         check("sph.stiffness", s.stiffness, s.stiffness >= 10.0, "must be ≥ 10 (c0² = stiffness · g H)")?;
         check("sph.laplacian_threshold", s.laplacian_threshold, s.laplacian_threshold > 0.0, "must be > 0")
     }
@@ -604,6 +656,28 @@ mod tests {
         assert_eq!(err(&s).field, "gravity");
         let s = Scene { probes: vec![1.0, 3.5], ..Scene::default() };
         assert_eq!(err(&s).field, "probes[1]");
+    }
+
+    /// Messages made from [`limits`] say the range as the checks apply it: included and excluded ends,
+    /// a finite number where the range is open.
+    #[test]
+    fn ranges_read_as_checked() {
+        let msg = |s: &Scene| err(s).to_string();
+        let mut s = Scene { method: Method::Seed, ..Scene::default() };
+        s.sph.dt = 0.0;
+        assert_eq!(msg(&s), "sph.dt = 0: must be > 0 and ≤ 0.01 s");
+        s.sph.dt = 0.01;
+        s.validate().unwrap();
+        let mut s = Scene { method: Method::Linear, ..Scene::default() };
+        s.linear.damping_ratio = 1.0;
+        assert_eq!(msg(&s), "linear.damping_ratio = 1: must be ≥ 0 and < 1 (underdamped modes)");
+        s.linear.damping_ratio = 0.0;
+        s.linear.modes = 501;
+        assert_eq!(msg(&s), "linear.modes = 501: must be between 1 and 500");
+        s.fluid.viscosity = f64::INFINITY;
+        assert_eq!(msg(&s), "fluid.viscosity = inf: must be a finite number ≥ 0");
+        let s = Scene { probes: vec![-0.1], ..Scene::default() };
+        assert_eq!(msg(&s), "probes[0] = -0.1: must lie in the tank, ≥ 0 and ≤ tank.length = 3");
     }
 
     /// The surface-faded diffusion (the default) needs the symplectic integrator's kernel sum; a

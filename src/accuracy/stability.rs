@@ -12,7 +12,7 @@ use crate::error::{FailureCause, SolverError};
 use crate::model::{Model, TankModel};
 use crate::output::plot::{Grid, render_grid};
 use crate::records::Record;
-use crate::scene::{Method, Scene, TimeStepPolicy};
+use crate::scene::{Method, Scene, TimeStepPolicy, limits};
 use std::path::Path;
 
 /// Amplitude [m] of the first mode of the free-sloshing runs (H = 2 m).
@@ -234,7 +234,9 @@ impl Cell {
 /// schemes break, so everything else of the scene is validated and the CFL only for being > 0.
 fn free_sloshing(scene: &Scene) -> Result<Model, crate::Error> {
     let mut capped = scene.clone();
-    capped.sph.cfl = scene.sph.cfl.min(2.0);
+    if let (_, Some(max)) = limits::ends(&limits::SPH_CFL) {
+        capped.sph.cfl = scene.sph.cfl.min(max);
+    }
     capped.validate()?;
     let l = scene.tank.length;
     let eta = |x: f64| AMPLITUDE * (std::f64::consts::PI * x / l).cos();

@@ -79,6 +79,13 @@ fn unit_exponents(v: &Variable, unit: &str) -> Result<[i32; 3], UnknownUnit> {
         .ok_or_else(|| UnknownUnit { variable: v.name.clone(), unit: unit.to_string() })
 }
 
+/// The ` min=".." max=".."` attributes of the bounds declared.
+fn bounds(min: Option<String>, max: Option<String>) -> String {
+    let min = min.map(|m| format!(r#" min="{m}""#)).unwrap_or_default();
+    let max = max.map(|m| format!(r#" max="{m}""#)).unwrap_or_default();
+    min + &max
+}
+
 fn xml_with_guid(info: &ModelInfo, guid: &str) -> Result<String, UnknownUnit> {
     let mut x = String::new();
     let id = escape(info.identifier);
@@ -98,7 +105,7 @@ fn xml_with_guid(info: &ModelInfo, guid: &str) -> Result<String, UnknownUnit> {
     // Units, in the order of first use.
     let mut units: Vec<(&str, [i32; 3])> = Vec::new();
     for v in &info.variables {
-        if let Kind::Real { unit } = v.kind {
+        if let Kind::Real { unit, .. } = v.kind {
             let e = unit_exponents(v, unit)?;
             if !units.iter().any(|(n, _)| *n == unit) {
                 units.push((unit, e));
@@ -176,11 +183,12 @@ fn xml_with_guid(info: &ModelInfo, guid: &str) -> Result<String, UnknownUnit> {
         );
         let start = v.start.as_ref().map(|s| format!(r#" start="{}""#, escape(&s.to_xml()))).unwrap_or_default();
         let element = match &v.kind {
-            Kind::Real { unit } => format!(r#"<Real unit="{}"{start}/>"#, escape(unit)),
+            Kind::Real { unit, min, max } => {
+                let bounds = bounds(min.map(|m| format!("{m:?}")), max.map(|m| format!("{m:?}")));
+                format!(r#"<Real unit="{}"{bounds}{start}/>"#, escape(unit))
+            }
             Kind::Integer { min, max } => {
-                let min = min.map(|m| format!(r#" min="{m}""#)).unwrap_or_default();
-                let max = max.map(|m| format!(r#" max="{m}""#)).unwrap_or_default();
-                format!("<Integer{min}{max}{start}/>")
+                format!("<Integer{}{start}/>", bounds(min.map(|m| m.to_string()), max.map(|m| m.to_string())))
             }
             Kind::Boolean => format!("<Boolean{start}/>"),
             Kind::String => format!("<String{start}/>"),
@@ -261,7 +269,7 @@ pub fn documentation_html(info: &ModelInfo) -> Result<String, UnknownUnit> {
     );
     for v in &info.variables {
         let (ty, unit) = match &v.kind {
-            Kind::Real { unit } => ("Real".to_string(), unit.to_string()),
+            Kind::Real { unit, .. } => ("Real".to_string(), unit.to_string()),
             Kind::Enumeration(e) => {
                 let items: Vec<String> =
                     e.items.iter().enumerate().map(|(i, (n, _))| format!("{} = {n}", i + 1)).collect();

@@ -7,12 +7,18 @@ use super::model::{Experiment, FmuModel, Inputs, ModelError, ModelInfo, SetupNot
 use super::variables::{Enumeration, Kind, Value, ValueRef, Values, Variable};
 use crate::model::{Model, Outputs, TankModel};
 use crate::output::vtk::VtkSeries;
-use crate::scene::{Method, Scene, TimeStepPolicy};
+use crate::scene::limits::{self, Interval};
+use crate::scene::{MIN_ROWS, Method, Scene, TimeStepPolicy};
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
+use std::ops::Bound::{Excluded, Unbounded};
+use std::ops::{RangeBounds, RangeInclusive};
 
 /// Number of probe positions the FMU declares; `probe_count` of them are used.
 pub const MAX_PROBES: usize = 4;
+
+/// `vtk.interval` [s], checked when a folder is given (it is not a scene value).
+const VTK_INTERVAL: Interval = (Excluded(0.0), Unbounded);
 
 /// Value references (Real, Integer and Enumeration variables all have distinct numbers).
 pub mod vr {
@@ -69,12 +75,16 @@ fn count(field: &str, n: i32) -> Result<usize, ModelError> {
     usize::try_from(n).map_err(|_| ModelError(format!("{field} = {n}: must be ≥ 0")))
 }
 
-fn real(name: &str, vr: ValueRef, unit: &'static str, start: f64, description: &str) -> Variable {
-    Variable::parameter(name, vr, Kind::Real { unit }, Value::Real(start), description)
+/// A Real parameter declaring `range` as its `min`/`max`. FMI 2.0 bounds are inclusive: an excluded end
+/// (`> 0`) is declared at its value, which the scene validation refuses (the documentation says so).
+fn real(name: &str, vr: ValueRef, unit: &'static str, start: f64, range: Interval, description: &str) -> Variable {
+    let (min, max) = limits::ends(&range);
+    Variable::parameter(name, vr, Kind::Real { unit, min, max }, Value::Real(start), description)
 }
 
-fn integer(name: &str, vr: ValueRef, min: i32, max: Option<i32>, start: usize, description: &str) -> Variable {
-    Variable::parameter(name, vr, Kind::Integer { min: Some(min), max }, Value::Integer(start as i32), description)
+fn integer(name: &str, vr: ValueRef, range: RangeInclusive<usize>, start: usize, description: &str) -> Variable {
+    let kind = Kind::Integer { min: Some(*range.start() as i32), max: Some(*range.end() as i32) };
+    Variable::parameter(name, vr, kind, Value::Integer(start as i32), description)
 }
 
 fn variables() -> Vec<Variable> {
@@ -88,13 +98,41 @@ fn variables() -> Vec<Variable> {
             "Absolute horizontal acceleration of the tank base, +x to the right (the liquid feels -a_x); \
              held over a step, or ramped with the derivative from fmi2SetRealInputDerivatives",
         ),
-        real("tank.length", vr::TANK_LENGTH, "m", s.tank.length, "Inner length of the tank along x"),
-        real("tank.height", vr::TANK_HEIGHT, "m", s.tank.height, "Inner height from the bottom to the roof"),
-        real("tank.width", vr::TANK_WIDTH, "m", s.tank.width, "Out-of-plane width: forces are for this width"),
-        real("fill_height", vr::FILL_HEIGHT, "m", s.fill_height, "Still-liquid depth H, 0 < H < tank.height"),
-        real("fluid.density", vr::DENSITY, "kg/m3", s.fluid.density, "Rest density of the liquid"),
-        real("fluid.viscosity", vr::VISCOSITY, "Pa.s", s.fluid.viscosity, "Dynamic viscosity of the liquid"),
-        real("gravity", vr::GRAVITY, "m/s2", s.gravity, "Magnitude of gravity, acting in -y"),
+        real("tank.length", vr::TANK_LENGTH, "m", s.tank.length, limits::TANK_SIZE, "Inner length of the tank along x"),
+        real(
+            "tank.height",
+            vr::TANK_HEIGHT,
+            "m",
+            s.tank.height,
+            limits::TANK_SIZE,
+            "Inner height from the bottom to the roof",
+        ),
+        real(
+            "tank.width",
+            vr::TANK_WIDTH,
+            "m",
+            s.tank.width,
+            limits::TANK_SIZE,
+            "Out-of-plane width: forces are for this width",
+        ),
+        real(
+            "fill_height",
+            vr::FILL_HEIGHT,
+            "m",
+            s.fill_height,
+            limits::FILL_HEIGHT,
+            &format!("Still-liquid depth H, {} and < tank.height", limits::describe(&limits::FILL_HEIGHT)),
+        ),
+        real("fluid.density", vr::DENSITY, "kg/m3", s.fluid.density, limits::DENSITY, "Rest density of the liquid"),
+        real(
+            "fluid.viscosity",
+            vr::VISCOSITY,
+            "Pa.s",
+            s.fluid.viscosity,
+            limits::VISCOSITY,
+            "Dynamic viscosity of the liquid",
+        ),
+        real("gravity", vr::GRAVITY, "m/s2", s.gravity, limits::GRAVITY, "Magnitude of gravity, acting in -y"),
         Variable::parameter(
             "method",
             vr::METHOD,
@@ -102,7 +140,13 @@ fn variables() -> Vec<Variable> {
             Value::Integer(item(&s.method)),
             "Model of the liquid",
         ),
-        integer("sph.nx", vr::SPH_NX, 1, None, s.sph.nx, "SPH particles along the tank length (dx = L / nx)"),
+        integer(
+            "sph.nx",
+            vr::SPH_NX,
+            limits::SPH_NX,
+            s.sph.nx,
+            &format!("SPH particles along the tank length (dx = L / nx), enough for {MIN_ROWS} rows in the fill depth"),
+        ),
         Variable::parameter(
             "sph.time_step",
             vr::SPH_TIME_STEP,
@@ -110,21 +154,27 @@ fn variables() -> Vec<Variable> {
             Value::Integer(item(&s.sph.time_step)),
             "SPH time-step policy",
         ),
-        real("sph.dt", vr::SPH_DT, "s", s.sph.dt, "SPH fixed time step (time_step = fixed)"),
-        real("sph.cfl", vr::SPH_CFL, "1", s.sph.cfl, "Courant number of the adaptive SPH time step"),
-        integer("linear.modes", vr::LINEAR_MODES, 1, None, s.linear.modes, "Sloshing modes kept by the linear model"),
+        real("sph.dt", vr::SPH_DT, "s", s.sph.dt, limits::SPH_DT, "SPH fixed time step (time_step = fixed)"),
+        real("sph.cfl", vr::SPH_CFL, "1", s.sph.cfl, limits::SPH_CFL, "Courant number of the adaptive SPH time step"),
+        integer(
+            "linear.modes",
+            vr::LINEAR_MODES,
+            limits::LINEAR_MODES,
+            s.linear.modes,
+            "Sloshing modes kept by the linear model",
+        ),
         real(
             "linear.damping_ratio",
             vr::LINEAR_DAMPING_RATIO,
             "1",
             s.linear.damping_ratio,
+            limits::LINEAR_DAMPING_RATIO,
             "Viscous damping ratio of every linear mode",
         ),
         integer(
             "probe_count",
             vr::PROBE_COUNT,
-            0,
-            Some(MAX_PROBES as i32),
+            0..=MAX_PROBES,
             0,
             "How many of probes[0..] are used (outputs eta_probe1.. of unused probes are 0)",
         ),
@@ -134,6 +184,7 @@ fn variables() -> Vec<Variable> {
         vr::AUTO_TOLERANCE,
         "1",
         s.auto.tolerance,
+        limits::AUTO_TOLERANCE,
         "Relative error allowed to method auto's choice, unless fmi2SetupExperiment defines a tolerance",
     ));
     v.push(real(
@@ -141,6 +192,7 @@ fn variables() -> Vec<Variable> {
         vr::AUTO_EXPECTED_AMPLITUDE,
         "m",
         s.auto.expected_amplitude,
+        limits::AUTO_EXPECTED_AMPLITUDE,
         "Wave amplitude at the walls that method auto plans for",
     ));
     v.push(Variable::parameter(
@@ -150,14 +202,27 @@ fn variables() -> Vec<Variable> {
         Value::String(String::new()),
         "Folder for ParaView particle snapshots (SPH methods; empty: none)",
     ));
-    v.push(real("vtk.interval", vr::VTK_INTERVAL, "s", 0.1, "Simulated time between particle snapshots, > 0"));
+    v.push(real(
+        "vtk.interval",
+        vr::VTK_INTERVAL,
+        "s",
+        0.1,
+        VTK_INTERVAL,
+        &format!("Simulated time between particle snapshots, {}", limits::describe(&VTK_INTERVAL)),
+    ));
     for i in 0..MAX_PROBES {
         v.push(real(
             &format!("probes[{i}]"),
             vr::PROBES + i as ValueRef,
             "m",
             s.tank.length * (i + 1) as f64 / (MAX_PROBES + 1) as f64,
-            &format!("x position of probe {} (output eta_probe{}), 0 <= x <= tank.length", i + 1, i + 1),
+            limits::PROBE,
+            &format!(
+                "x position of probe {} (output eta_probe{}), {} and ≤ tank.length",
+                i + 1,
+                i + 1,
+                limits::describe(&limits::PROBE)
+            ),
         ));
     }
     for (k, c) in Outputs::channels(MAX_PROBES).into_iter().enumerate() {
@@ -185,6 +250,12 @@ counter-clockwise positive.</li>
 <li>The scene is built and validated when initialisation mode is left (or when outputs are first read in
 it): an invalid scene is fmi2Error, with the field, the value and the allowed range logged. Parameter names
 are the scene file's field paths.</li>
+<li>Parameters declare the fixed ranges of the scene validation as <code>min</code>/<code>max</code>, and a value
+outside them is refused when it is set (fmi2Error), whatever the method. FMI 2.0 bounds are inclusive: where the
+model needs a strict bound (<code>tank.length</code> &gt; 0, <code>linear.damping_ratio</code> &lt; 1, …), the
+bound itself is declared, and refused when initialisation mode is left. Ranges that depend on other
+parameters (<code>fill_height</code> &lt; <code>tank.height</code>, probes within the tank, the particle rows
+<code>sph.nx</code> gives in the fill depth) are checked there only.</li>
 <li>Method <code>auto</code> chooses the linear model when its predicted error for waves of
 <code>auto.expected_amplitude</code> is below the tolerance (the one of fmi2SetupExperiment if defined, else
 <code>auto.tolerance</code>), else the delta SPH scheme at the cheapest measured resolution and h/Δx within it,
@@ -295,8 +366,11 @@ impl FmuModel for TankFmu {
         let (folder, interval) = (values.string(vr::VTK_FOLDER)?, values.real(vr::VTK_INTERVAL)?);
         let snapshots = if folder.is_empty() {
             None
-        } else if interval.is_nan() || interval <= 0.0 {
-            return Err(ModelError(format!("vtk.interval = {interval}: must be > 0 s")));
+        } else if !VTK_INTERVAL.contains(&interval) {
+            return Err(ModelError(format!(
+                "vtk.interval = {interval}: must be {} s",
+                limits::describe(&VTK_INTERVAL)
+            )));
         } else if let Model::Linear(_) = model {
             return Err(ModelError(format!("vtk.folder = {folder}: particle snapshots need an SPH method")));
         } else {
@@ -376,6 +450,41 @@ mod tests {
         assert_eq!(scene.fill_height, 1.5);
         assert_eq!(scene.method, Method::Linear);
         assert_eq!(scene.probes, vec![0.6, 2.5]);
+    }
+
+    /// The scene validation's fixed ranges are declared; FMI 2.0 bounds are inclusive, so the
+    /// validation takes an included end and refuses an excluded one, which is declared at its value.
+    #[test]
+    fn parameters_declare_the_validation_ranges() {
+        let (t, v) = start_values();
+        let kind = |name: &str| t.variables().iter().find(|var| var.name == name).unwrap().kind.clone();
+        let real = |unit, min, max| Kind::Real { unit, min, max };
+        assert_eq!(kind("sph.nx"), Kind::Integer { min: Some(4), max: Some(4000) });
+        assert_eq!(kind("linear.modes"), Kind::Integer { min: Some(1), max: Some(500) });
+        assert_eq!(kind("tank.length"), real("m", Some(0.0), None));
+        assert_eq!(kind("fluid.viscosity"), real("Pa.s", Some(0.0), None));
+        assert_eq!(kind("sph.dt"), real("s", Some(0.0), Some(0.01)));
+        assert_eq!(kind("sph.cfl"), real("1", Some(0.0), Some(2.0)));
+        assert_eq!(kind("linear.damping_ratio"), real("1", Some(0.0), Some(1.0)));
+        assert_eq!(kind("auto.tolerance"), real("1", Some(0.0), Some(1.0)));
+        assert_eq!(kind("probes[3]"), real("m", Some(0.0), None));
+        assert_eq!(kind("vtk.interval"), real("s", Some(0.0), None));
+        let xml = model_description_xml(&TankFmu::info()).unwrap();
+        assert!(xml.contains(r#"<Integer min="4" max="4000" start="60"/>"#), "{xml}");
+        assert!(xml.contains(r#"<Real unit="s" min="0.0" max="0.01" start="0.000125"/>"#), "{xml}");
+
+        let valid = |name: &str, x: f64, method: Method| {
+            let mut v = v.clone();
+            set(&t, &mut v, name, Value::Real(x));
+            set(&t, &mut v, "method", Value::Integer(item(&method)));
+            TankFmu::scene(Values { table: &t, slots: &v }).unwrap().validate().is_ok()
+        };
+        assert!(valid("sph.dt", 0.01, Method::Seed) && !valid("sph.dt", 0.0, Method::Seed));
+        assert!(valid("sph.cfl", 2.0, Method::Seed) && !valid("sph.cfl", 0.0, Method::Seed));
+        assert!(valid("fluid.viscosity", 0.0, Method::Seed) && !valid("tank.length", 0.0, Method::Seed));
+        assert!(valid("linear.damping_ratio", 0.0, Method::Linear));
+        assert!(!valid("linear.damping_ratio", 1.0, Method::Linear));
+        assert!(!valid("auto.tolerance", 0.0, Method::Auto) && !valid("auto.tolerance", 1.0, Method::Auto));
     }
 
     #[test]

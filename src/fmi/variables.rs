@@ -49,9 +49,12 @@ pub struct Enumeration {
 /// The FMI type of a variable, with its attributes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Kind {
-    /// A real with its unit (a name known to [`super::units`]).
+    /// A real with its unit (a name known to [`super::description`]'s unit table), optionally bounded
+    /// (the bounds, inclusive as in FMI 2.0, are declared and enforced).
     Real {
         unit: &'static str,
+        min: Option<f64>,
+        max: Option<f64>,
     },
     /// An integer, optionally bounded (the bounds are declared and enforced).
     Integer {
@@ -169,7 +172,7 @@ impl Variable {
             name: name.into(),
             vr,
             causality: Causality::Input,
-            kind: Kind::Real { unit },
+            kind: Kind::Real { unit, min: None, max: None },
             start: Some(Value::Real(start)),
             description: description.into(),
         }
@@ -181,7 +184,7 @@ impl Variable {
             name: name.into(),
             vr,
             causality: Causality::Output,
-            kind: Kind::Real { unit },
+            kind: Kind::Real { unit, min: None, max: None },
             start: None,
             description: description.into(),
         }
@@ -261,15 +264,13 @@ impl Table {
     }
 }
 
-/// Checks a value against the variable's declared range: finite reals, integers within bounds,
-/// enumeration values among the items. The message says what is allowed.
+/// Checks a value against the variable's declared range: finite reals and integers within their
+/// bounds, enumeration values among the items. The message says what is allowed.
 pub fn check_value(v: &Variable, value: &Value) -> Result<(), String> {
     match (&v.kind, value) {
         (Kind::Real { .. }, Value::Real(x)) if !x.is_finite() => Err(format!("{x} is not a finite number")),
-        (Kind::Integer { min, max }, Value::Integer(x)) => {
-            let (lo, hi) = (min.unwrap_or(i32::MIN), max.unwrap_or(i32::MAX));
-            if (lo..=hi).contains(x) { Ok(()) } else { Err(format!("{x} is outside [{lo}, {hi}]")) }
-        }
+        (Kind::Real { min, max, .. }, Value::Real(x)) => within(*x, *min, *max, |v| Value::Real(v).to_xml()),
+        (Kind::Integer { min, max }, Value::Integer(x)) => within(*x, *min, *max, |v| v.to_string()),
         (Kind::Enumeration(e), Value::Integer(x)) => {
             if (1..=e.items.len() as i32).contains(x) {
                 Ok(())
@@ -279,6 +280,18 @@ pub fn check_value(v: &Variable, value: &Value) -> Result<(), String> {
                 Err(format!("{x} is not an item of {} ({})", e.name, items.join(", ")))
             }
         }
+        _ => Ok(()),
+    }
+}
+
+/// `x` against the declared bounds, naming those declared; numbers are written by `show` as in the XML.
+fn within<T: PartialOrd + Copy>(x: T, min: Option<T>, max: Option<T>, show: fn(T) -> String) -> Result<(), String> {
+    match (min, max) {
+        (Some(lo), Some(hi)) if !(lo <= x && x <= hi) => {
+            Err(format!("{} is outside [{}, {}]", show(x), show(lo), show(hi)))
+        }
+        (Some(lo), None) if x < lo => Err(format!("{} is below the minimum {}", show(x), show(lo))),
+        (None, Some(hi)) if x > hi => Err(format!("{} is above the maximum {}", show(x), show(hi))),
         _ => Ok(()),
     }
 }
@@ -331,7 +344,7 @@ mod tests {
     use super::*;
 
     fn real_param(name: &str, vr: ValueRef, start: f64) -> Variable {
-        Variable::parameter(name, vr, Kind::Real { unit: "m" }, Value::Real(start), "")
+        Variable::parameter(name, vr, Kind::Real { unit: "m", min: None, max: None }, Value::Real(start), "")
     }
 
     #[test]
@@ -347,8 +360,14 @@ mod tests {
 
     #[test]
     fn starts_must_match_type_and_range() {
-        let e =
-            Table::new(vec![Variable::parameter("a", 1, Kind::Real { unit: "m" }, Value::Integer(1), "")]).unwrap_err();
+        let e = Table::new(vec![Variable::parameter(
+            "a",
+            1,
+            Kind::Real { unit: "m", min: None, max: None },
+            Value::Integer(1),
+            "",
+        )])
+        .unwrap_err();
         assert!(e.0.contains("not a Real"), "{e}");
         let e = Table::new(vec![real_param("a", 1, f64::NAN)]).unwrap_err();
         assert!(e.0.contains("finite"), "{e}");
@@ -365,5 +384,15 @@ mod tests {
         let v = Variable::parameter("n", 0, Kind::Integer { min: Some(0), max: Some(4) }, Value::Integer(1), "");
         assert_eq!(check_value(&v, &Value::Integer(5)).unwrap_err(), "5 is outside [0, 4]");
         assert!(check_value(&v, &Value::Integer(4)).is_ok());
+        let real = |min, max| Variable::parameter("x", 0, Kind::Real { unit: "m", min, max }, Value::Real(0.5), "");
+        let v = real(Some(0.0), None);
+        assert_eq!(check_value(&v, &Value::Real(-0.5)).unwrap_err(), "-0.5 is below the minimum 0.0");
+        assert!(check_value(&v, &Value::Real(0.0)).is_ok(), "bounds are inclusive");
+        let e = check_value(&real(None, Some(1.0)), &Value::Real(2.0)).unwrap_err();
+        assert_eq!(e, "2.0 is above the maximum 1.0");
+        let e = check_value(&real(Some(0.0), Some(1.0)), &Value::Real(2.0)).unwrap_err();
+        assert_eq!(e, "2.0 is outside [0.0, 1.0]");
+        let e = Table::new(vec![real(Some(1.0), None)]).unwrap_err();
+        assert!(e.0.contains("start of x: 0.5 is below the minimum 1.0"), "{e}");
     }
 }

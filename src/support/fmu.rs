@@ -25,7 +25,7 @@ pub mod vr {
 fn variables() -> Vec<Variable> {
     let p = SupportParameters::default();
     let real = |name, vr, unit, start, description| {
-        Variable::parameter(name, vr, Kind::Real { unit }, Value::Real(start), description)
+        Variable::parameter(name, vr, Kind::Real { unit, min: None, max: None }, Value::Real(start), description)
     };
     vec![
         Variable::input(
