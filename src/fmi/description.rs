@@ -270,11 +270,7 @@ pub fn documentation_html(info: &ModelInfo) -> Result<String, UnknownUnit> {
     for v in &info.variables {
         let (ty, unit) = match &v.kind {
             Kind::Real { unit, .. } => ("Real".to_string(), unit.to_string()),
-            Kind::Enumeration(e) => {
-                let items: Vec<String> =
-                    e.items.iter().enumerate().map(|(i, (n, _))| format!("{} = {n}", i + 1)).collect();
-                (format!("Enumeration {} ({})", e.name, items.join(", ")), String::new())
-            }
+            Kind::Enumeration(e) => (format!("Enumeration {} ({})", e.name, e.numbered()), String::new()),
             k => (k.base().as_str().to_string(), String::new()),
         };
         let _ = writeln!(

@@ -86,6 +86,13 @@ struct Serialized<M> {
     state: State<M>,
 }
 
+/// Whether a call reads or sets values, for the function a message points to.
+#[derive(Clone, Copy)]
+enum Access {
+    Get,
+    Set,
+}
+
 /// Tolerance on `currentCommunicationPoint` against the instance's time [s], relative to
 /// max(1, |t|): masters that compute t_k = t0 + k·h rather than accumulate differ by rounding only.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -243,10 +250,28 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    fn lookup(&self, base: BaseType, vr: ValueRef) -> Result<usize, Failure> {
-        self.table
-            .find(base, vr)
-            .ok_or_else(|| Failure::error(format!("no {} variable has value reference {vr}", base.as_str())))
+    /// The variable of base type `base` with value reference `vr`. When `vr` is a variable of another
+    /// type (an Enumeration set as a String, an Integer as a Real), the message names it, its type and
+    /// the function to use.
+    fn lookup(&self, base: BaseType, vr: ValueRef, access: Access) -> Result<usize, Failure> {
+        self.table.find(base, vr).ok_or_else(|| {
+            let mut message = format!("no {} variable has value reference {vr}", base.as_str());
+            let (verb, prefix) = match access {
+                Access::Get => ("read", "Get"),
+                Access::Set => ("set", "Set"),
+            };
+            let others: Vec<String> = self
+                .table
+                .others(base, vr)
+                .map(|v| {
+                    format!("{}, {}, {verb} with fmi2{prefix}{}", v.name, v.kind.describe(), v.kind.base().as_str())
+                })
+                .collect();
+            if !others.is_empty() {
+                message += &format!(": it is {}", others.join("; "));
+            }
+            Failure::error(message)
+        })
     }
 
     /// Sets values; all are checked before any is changed.
@@ -254,7 +279,7 @@ impl<M: FmuModel> Instance<M> {
         self.require(&[Instantiated, InitializationMode, StepComplete])?;
         let mut checked = Vec::with_capacity(vrs.len());
         for (&vr, value) in vrs.iter().zip(values) {
-            let i = self.lookup(base, vr)?;
+            let i = self.lookup(base, vr, Access::Set)?;
             let v = &self.table.variables()[i];
             match v.causality {
                 Causality::Output => return Err(Failure::error(format!("{} is an output and cannot be set", v.name))),
@@ -281,7 +306,7 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn get(&mut self, base: BaseType, vrs: &[ValueRef]) -> Result<Vec<Value>, Failure> {
         self.require(READABLE)?;
-        let indices = vrs.iter().map(|&vr| self.lookup(base, vr)).collect::<Result<Vec<_>, _>>()?;
+        let indices = vrs.iter().map(|&vr| self.lookup(base, vr, Access::Get)).collect::<Result<Vec<_>, _>>()?;
         if self.state.phase == InitializationMode
             && indices.iter().any(|&i| self.table.variables()[i].causality == Causality::Output)
         {
@@ -300,7 +325,7 @@ impl<M: FmuModel> Instance<M> {
         self.require(&[Instantiated, InitializationMode, StepComplete])?;
         let mut checked = Vec::with_capacity(vrs.len());
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
-            let v = &self.table.variables()[self.lookup(BaseType::Real, vr)?];
+            let v = &self.table.variables()[self.lookup(BaseType::Real, vr, Access::Set)?];
             if v.causality != Causality::Input {
                 return Err(Failure::error(format!("{} is not an input", v.name)));
             }
@@ -525,6 +550,23 @@ mod tests {
         assert_eq!(x(&mut i), 1.0, "outputs of the state before the step");
         let state = i.get_state().unwrap();
         assert_eq!(state.model.as_ref().map(|m| m.x), Some(1.0), "the model before the step");
+    }
+
+    /// A value reference of a variable of another type is named, with its type and the function that
+    /// reaches it (references are per type: here u, label and on are all 0).
+    #[test]
+    fn a_reference_of_another_type_names_the_variable() {
+        let mut i = running();
+        assert_eq!(
+            i.get(BaseType::Integer, &[0]).unwrap_err().message,
+            "no Integer variable has value reference 0: it is u, a Real, read with fmi2GetReal; \
+             label, a String, read with fmi2GetString; on, a Boolean, read with fmi2GetBoolean"
+        );
+        assert_eq!(
+            i.set(BaseType::String, &[1], vec![Value::String("1".into())]).unwrap_err().message,
+            "no String variable has value reference 1: it is x, a Real, set with fmi2SetReal"
+        );
+        assert_eq!(i.get(BaseType::Real, &[7]).unwrap_err().message, "no Real variable has value reference 7");
     }
 
     #[test]

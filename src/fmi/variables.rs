@@ -46,6 +46,14 @@ pub struct Enumeration {
     pub items: Vec<(String, String)>,
 }
 
+impl Enumeration {
+    /// The items with their values, `1 = linear, 2 = seed, …`, for messages and the documentation.
+    pub fn numbered(&self) -> String {
+        let items: Vec<String> = self.items.iter().enumerate().map(|(i, (n, _))| format!("{} = {n}", i + 1)).collect();
+        items.join(", ")
+    }
+}
+
 /// The FMI type of a variable, with its attributes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Kind {
@@ -88,6 +96,15 @@ impl BaseType {
 }
 
 impl Kind {
+    /// The type for people: `a Real`, `an Enumeration (1 = linear, 2 = seed, …)`.
+    pub fn describe(&self) -> String {
+        match self {
+            Kind::Integer { .. } => "an Integer".into(),
+            Kind::Enumeration(e) => format!("an Enumeration ({})", e.numbered()),
+            k => format!("a {}", k.base().as_str()),
+        }
+    }
+
     pub fn base(&self) -> BaseType {
         match self {
             Kind::Real { .. } => BaseType::Real,
@@ -243,6 +260,12 @@ impl Table {
         self.index.get(&(base, vr)).copied()
     }
 
+    /// The variables of other base types than `base` with value reference `vr` (references are per
+    /// base type, so there may be several).
+    pub fn others(&self, base: BaseType, vr: ValueRef) -> impl Iterator<Item = &Variable> {
+        self.variables.iter().filter(move |v| v.vr == vr && v.kind.base() != base)
+    }
+
     /// Start values, in table order (outputs start at zero / empty until calculated).
     pub fn start_values(&self) -> Vec<Value> {
         self.variables
@@ -275,9 +298,7 @@ pub fn check_value(v: &Variable, value: &Value) -> Result<(), String> {
             if (1..=e.items.len() as i32).contains(x) {
                 Ok(())
             } else {
-                let items: Vec<String> =
-                    e.items.iter().enumerate().map(|(i, (n, _))| format!("{} = {n}", i + 1)).collect();
-                Err(format!("{x} is not an item of {} ({})", e.name, items.join(", ")))
+                Err(format!("{x} is not an item of {} ({})", e.name, e.numbered()))
             }
         }
         _ => Ok(()),

@@ -148,6 +148,24 @@ def test_declared_ranges_are_those_the_fmu_enforces(md, slave):
     expect_error(slave, lambda: fmu.setReal([vr["tank.length"]], [-3.0]), "tank.length = -3.0: -3.0 is below the minimum 0.0")
 
 
+def test_a_reference_of_another_type_names_the_variable(slave):
+    """A value reference used with the wrong type says which variable it is and which function to use:
+    an Enumeration goes through fmi2SetInteger, with its items."""
+    fmu, vr = slave.fmu, slave.vr
+    expect_error(
+        slave,
+        lambda: fmu.setString([vr["method"]], ["linear"]),
+        "no String variable has value reference 8: it is method, an Enumeration "
+        "(1 = linear, 2 = seed, 3 = delta, 4 = auto), set with fmi2SetInteger",
+    )
+    fmu.reset()
+    expect_error(
+        slave,
+        lambda: fmu.setReal([vr["sph.nx"]], [30.0]),
+        "no Real variable has value reference 9: it is sph.nx, an Integer, set with fmi2SetInteger",
+    )
+
+
 def kobe(duration):
     """The bundled KOBE_SHI000 record [m/s²] (time_s, accel_g columns; standard gravity), to `duration`."""
     data = np.genfromtxt(ROOT / "records" / "KOBE_SHI000.csv", delimiter=",", names=True, encoding="utf-8-sig")
