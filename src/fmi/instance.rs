@@ -79,10 +79,27 @@ pub struct State<M> {
     model: Option<M>,
 }
 
-/// The serialised form of a state: tied to the GUID so that a state of another FMU is refused.
-#[derive(Serialize, Deserialize)]
-struct Serialized<M> {
+/// The serialised form of a state: tied to the GUID so that a state of another FMU is refused, and
+/// naming the model so that the refusal says whose state it is.
+#[derive(Serialize)]
+struct Serialized<'a, M> {
+    guid: &'a str,
+    fmu: &'a str,
+    state: &'a State<M>,
+}
+
+/// What a serialised state says about its origin, read before the state itself: another FMU's
+/// state has another layout, and would otherwise fail on a missing field instead of on the GUID.
+#[derive(Deserialize)]
+struct Origin {
     guid: String,
+    /// The model identifier; absent in states serialised before it was written.
+    fmu: Option<String>,
+}
+
+/// The state of a serialised state, read once its origin is known to be this FMU.
+#[derive(Deserialize)]
+struct Stored<M> {
     state: State<M>,
 }
 
@@ -100,6 +117,8 @@ const TIME_TOLERANCE: f64 = 1e-9;
 pub struct Instance<M> {
     pub logger: Logger,
     table: Table,
+    /// The model identifier, written into serialised states.
+    identifier: &'static str,
     guid: String,
     state: State<M>,
     /// Keeps the strings returned by fmi2GetString alive until the next call.
@@ -127,7 +146,7 @@ impl<M: FmuModel> Instance<M> {
             Err(e) => return Err((logger, e.to_string())),
         };
         let state = Self::fresh_state(&table);
-        Ok(Instance { logger, table, guid: own, state, strings: Vec::new() })
+        Ok(Instance { logger, table, identifier: info.identifier, guid: own, state, strings: Vec::new() })
     }
 
     fn fresh_state(table: &Table) -> State<M> {
@@ -427,20 +446,22 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn serialize_state(&self, state: &State<M>) -> Result<Vec<u8>, Failure> {
         self.require(ANY_STATE)?;
-        serde_json::to_vec(&Serialized { guid: self.guid.clone(), state: state.clone() })
+        serde_json::to_vec(&Serialized { guid: &self.guid, fmu: self.identifier, state })
             .map_err(|e| Failure::error(format!("cannot serialise the FMU state: {e}")))
     }
 
     pub fn deserialize_state(&self, bytes: &[u8]) -> Result<State<M>, Failure> {
         self.require(ANY_STATE)?;
-        let s: Serialized<M> = serde_json::from_slice(bytes)
-            .map_err(|e| Failure::error(format!("the serialised FMU state is not valid: {e}")))?;
-        if s.guid != self.guid {
+        let invalid = |e: serde_json::Error| Failure::error(format!("the serialised FMU state is not valid: {e}"));
+        let origin: Origin = serde_json::from_slice(bytes).map_err(invalid)?;
+        if origin.guid != self.guid {
+            let of = origin.fmu.map(|f| format!(" ({f})")).unwrap_or_default();
             return Err(Failure::error(format!(
-                "the serialised FMU state is from GUID {}, this FMU is {}",
-                s.guid, self.guid
+                "the serialised FMU state is from GUID {}{of}, this FMU is {} ({})",
+                origin.guid, self.guid, self.identifier
             )));
         }
+        let s: Stored<M> = serde_json::from_slice(bytes).map_err(invalid)?;
         let types_match = s.state.values.len() == self.table.variables().len()
             && s.state.values.iter().zip(self.table.variables()).all(|(v, var)| v.base() == var.kind.base());
         if !types_match {
@@ -497,10 +518,15 @@ mod tests {
         }
     }
 
+    /// A new instance, with no logger.
+    fn instance<M: FmuModel>() -> Instance<M> {
+        let guid = guid(&M::info()).unwrap();
+        Instance::<M>::new(Logger::new(None, std::ptr::null_mut(), "i", false), &guid)
+            .unwrap_or_else(|(_, e)| panic!("{e}"))
+    }
+
     fn running() -> Instance<Integrator> {
-        let guid = guid(&Integrator::info()).unwrap();
-        let mut i = Instance::<Integrator>::new(Logger::new(None, std::ptr::null_mut(), "i", false), &guid)
-            .unwrap_or_else(|(_, e)| panic!("{e}"));
+        let mut i = instance::<Integrator>();
         i.enter_initialization().unwrap();
         i.exit_initialization().unwrap();
         i
@@ -636,6 +662,29 @@ mod tests {
             assert!(state.is_null());
             abi::free_instance::<Integrator>(c);
         }
+    }
+
+    /// Another FMU's state is refused on its GUID, named with its model, before its layout is read
+    /// (the support's state has no field the tank's needs).
+    #[test]
+    fn a_state_of_another_fmu_is_refused_naming_whose_it_is() {
+        use crate::fmi::tank::TankFmu;
+        use crate::support::fmu::SupportFmu;
+        let support = instance::<SupportFmu>();
+        let bytes = support.serialize_state(&support.get_state().unwrap()).unwrap();
+        let tank = instance::<TankFmu>();
+        let e = tank.deserialize_state(&bytes).unwrap_err().message;
+        let (theirs, ours) = (guid(&SupportFmu::info()).unwrap(), guid(&TankFmu::info()).unwrap());
+        assert_eq!(
+            e,
+            format!("the serialised FMU state is from GUID {theirs} (slosh_support), this FMU is {ours} (slosh_tank)")
+        );
+        // Its own state is taken back, and so is one without the identifier, as states were before.
+        let own = tank.serialize_state(&tank.get_state().unwrap()).unwrap();
+        tank.deserialize_state(&own).unwrap();
+        let mut json: serde_json::Value = serde_json::from_slice(&own).unwrap();
+        json.as_object_mut().unwrap().remove("fmu");
+        tank.deserialize_state(&serde_json::to_vec(&json).unwrap()).unwrap();
     }
 
     #[test]
