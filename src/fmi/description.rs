@@ -5,11 +5,21 @@ use super::model::ModelInfo;
 use super::variables::{Causality, Enumeration, Kind, Variable};
 use std::fmt::Write;
 
+/// The log categories, named as FMI 2.0 suggests: a message's category follows from its status.
+pub const LOG_STATUS_ERROR: &str = "logStatusError";
+pub const LOG_STATUS_DISCARD: &str = "logStatusDiscard";
+pub const LOG_STATUS_WARNING: &str = "logStatusWarning";
+pub const LOG_ALL: &str = "logAll";
+
 /// Log categories the shim declares and honours in `fmi2SetDebugLogging`, with their meaning.
-pub const LOG_CATEGORIES: [(&str, &str); 3] = [
-    ("logStatusError", "Calls that failed (always reported)"),
-    ("logStatusWarning", "Calls that succeeded with a warning (always reported)"),
-    ("logAll", "All messages, including information on instantiation, initialisation and steps"),
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    (LOG_STATUS_ERROR, "Calls that failed (fmi2Error; always reported)"),
+    (
+        LOG_STATUS_DISCARD,
+        "Steps the model could not finish, and status queries it cannot answer (fmi2Discard; always reported)",
+    ),
+    (LOG_STATUS_WARNING, "Calls that succeeded with a warning (fmi2Warning; always reported)"),
+    (LOG_ALL, "All messages, including information on instantiation, initialisation, every step and termination"),
 ];
 
 /// SI base-unit exponents (kg, m, s) of the unit names variables may use; `1` is dimensionless.
@@ -247,8 +257,9 @@ fmi2GetRealStatus(fmi2LastSuccessfulTime) reports, outputs are those of that sta
 fmi2GetBooleanStatus(fmi2Terminated) is true.</li>
 <li>FMU state can be got, set and serialised (JSON, tied to the GUID); restoring and continuing gives bitwise
 the uninterrupted run. Many instances may live in one process and in different threads.</li>
-<li>Log categories: logStatusError (failures) and logStatusWarning (calls that return fmi2Warning), always
-reported; logAll (information), as selected by fmi2SetDebugLogging.</li>
+<li>Log categories: logStatusError (calls that return fmi2Error), logStatusDiscard (fmi2Discard) and
+logStatusWarning (fmi2Warning), always reported; logAll (information: instantiation, initialisation, one line
+per step, termination), as selected by fmi2SetDebugLogging.</li>
 <li>Not provided: directional derivatives, output derivatives, asynchronous steps (fmi2CancelStep is an
 error; fmi2GetStatus, fmi2GetIntegerStatus and fmi2GetStringStatus return fmi2Discard).</li>
 </ul>

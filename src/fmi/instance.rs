@@ -259,6 +259,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn terminate(&mut self) -> Result<(), Failure> {
         self.require(&[StepComplete, StepFailed])?;
         self.state.phase = Terminated;
+        self.logger.info(|| format!("terminated at t = {} s", self.state.time));
         Ok(())
     }
 
@@ -388,13 +389,16 @@ impl<M: FmuModel> Instance<M> {
         match result {
             Ok(()) => {
                 self.state.time = t + h;
-                let Err(failure) = self.update_outputs() else { return Ok(()) };
-                // The failed update left the outputs of the start of the step in place.
-                (self.state.model, self.state.time, self.state.phase) = (before, now, StepFailed);
-                Err(Failure::discard(format!(
-                    "step from t = {t} s by {h} s undone, the model stays at t = {now} s: {}",
-                    failure.message
-                )))
+                if let Err(failure) = self.update_outputs() {
+                    // The failed update left the outputs of the start of the step in place.
+                    (self.state.model, self.state.time, self.state.phase) = (before, now, StepFailed);
+                    return Err(Failure::discard(format!(
+                        "step from t = {t} s by {h} s undone, the model stays at t = {now} s: {}",
+                        failure.message
+                    )));
+                }
+                self.logger.info(|| format!("stepped from t = {t} s to t = {} s", t + h));
+                Ok(())
             }
             Err(StepFailure { last_good_time, message }) => {
                 self.state.time = last_good_time;

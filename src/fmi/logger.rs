@@ -4,7 +4,7 @@
 //! The callback is C-variadic; it is always called with the format `"%s"` and the message as the one
 //! argument, so that a `%` in a message can never be read as a conversion.
 
-use super::description::LOG_CATEGORIES;
+use super::description::{LOG_ALL, LOG_CATEGORIES, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_WARNING};
 use std::ffi::{CString, c_char, c_int, c_void};
 
 /// `fmi2Status` values.
@@ -65,7 +65,7 @@ impl Logger {
             return Err(format!("unknown log category {c:?}; the categories are {}", names.join(", ")));
         }
         self.on = on;
-        self.information = categories.is_empty() || categories.iter().any(|c| c == LOG_CATEGORIES[2].0);
+        self.information = categories.is_empty() || categories.iter().any(|c| c == LOG_ALL);
         Ok(())
     }
 
@@ -76,17 +76,30 @@ impl Logger {
         status >= WARNING || (self.on && self.information)
     }
 
+    /// The category of a message of this status.
+    fn category(status: Status) -> &'static str {
+        match status {
+            OK => LOG_ALL,
+            WARNING => LOG_STATUS_WARNING,
+            DISCARD => LOG_STATUS_DISCARD,
+            _ => LOG_STATUS_ERROR,
+        }
+    }
+
+    /// Information (fmi2OK, logAll), formatted only if it is passed on: a step logs one line when
+    /// asked to and costs nothing when not.
+    pub fn info(&self, message: impl FnOnce() -> String) {
+        if self.callback.is_some() && self.passes(OK) {
+            self.log(OK, &message());
+        }
+    }
+
     pub fn log(&self, status: Status, message: &str) {
         let Some(callback) = self.callback else { return };
         if !self.passes(status) {
             return;
         }
-        let category = match status {
-            s if s >= DISCARD => LOG_CATEGORIES[0].0,
-            WARNING => LOG_CATEGORIES[1].0,
-            _ => LOG_CATEGORIES[2].0,
-        };
-        let category = c_string(category);
+        let category = c_string(Self::category(status));
         let message = c_string(message);
         // SAFETY: the master gave this callback for this instance; every pointer is a valid C string
         // that outlives the call, and "%s" consumes exactly the one string argument passed.
@@ -113,5 +126,16 @@ mod tests {
         assert!(l.passes(WARNING) && !l.passes(OK), "a refused call changes nothing");
         l.set_debug_logging(false, &[]).unwrap();
         assert!(l.passes(WARNING) && !l.passes(OK), "a warning is reported with debug logging off");
+    }
+
+    /// Every status has its own declared category, as FMI 2.0 names them.
+    #[test]
+    fn the_category_follows_the_status() {
+        let categories: Vec<&str> = [ERROR, DISCARD, WARNING, OK].into_iter().map(Logger::category).collect();
+        assert_eq!(categories, ["logStatusError", "logStatusDiscard", "logStatusWarning", "logAll"]);
+        assert!(categories.iter().all(|c| LOG_CATEGORIES.iter().any(|(name, _)| name == c)));
+        let mut l = Logger::new(None, std::ptr::null_mut(), "i", false);
+        l.set_debug_logging(true, &["logStatusDiscard".into()]).unwrap();
+        assert!(l.passes(DISCARD) && !l.passes(OK));
     }
 }

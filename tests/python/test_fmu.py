@@ -125,7 +125,7 @@ def test_fmpy_validation_reports_nothing(fmu_path, md):
     cs = md.coSimulation
     assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     assert cs.canInterpolateInputs and not cs.canBeInstantiatedOnlyOncePerProcess
-    assert {c.name for c in md.logCategories} == {"logStatusError", "logStatusWarning", "logAll"}
+    assert {c.name for c in md.logCategories} == {"logStatusError", "logStatusDiscard", "logStatusWarning", "logAll"}
     units = {u.name for u in md.unitDefinitions}
     assert {"m", "m/s2", "N", "N.m", "Pa", "J"} <= units
 
@@ -262,7 +262,26 @@ def test_wrong_order_and_bad_values_are_errors_and_the_process_survives(slave):
     fmu.reset()
     slave.start()
     assert len(slave.step(0.0, 0.01, 0.1)) == len(outputs_of(slave.md))
-    assert all(category == "logStatusError" for status, category, _ in slave.messages if status >= fmi2Discard)
+    assert all(category == "logStatusError" for status, category, _ in slave.messages if status == fmi2Error)
+
+
+def test_log_all_reports_steps_and_termination_and_discard_has_its_category(slave):
+    """logAll is what its description says: information on initialisation, every step and termination;
+    an fmi2Discard (here a status this FMU cannot report) is logged as logStatusDiscard."""
+    slave.fmu.setDebugLogging(True, ["logAll"])
+    slave.start()
+    for k in range(3):
+        slave.step(k * 0.01, 0.01, 0.1)
+    slave.fmu.terminate()
+    assert slave.messages == [
+        (fmi2OK, "logAll", "initialised at t = 0 s"),
+        (fmi2OK, "logAll", "stepped from t = 0 s to t = 0.01 s"),
+        (fmi2OK, "logAll", "stepped from t = 0.01 s to t = 0.02 s"),
+        (fmi2OK, "logAll", "stepped from t = 0.02 s to t = 0.03 s"),
+        (fmi2OK, "logAll", "terminated at t = 0.03 s"),
+    ]
+    expect_error(slave, lambda: slave.fmu.getRealStatus(0), "status fmi2DoStepStatus is not available", fmi2Discard)
+    assert slave.messages[-1][:2] == (fmi2Discard, "logStatusDiscard")
 
 
 def test_auto_logs_its_choice_and_warns_when_the_tolerance_is_out_of_reach(md, unzipdir):

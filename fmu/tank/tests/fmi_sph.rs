@@ -95,6 +95,7 @@ fn a_solver_failure_is_a_discard_at_the_last_good_state() {
         .expect("the run fails");
     let message = fmu.last_message();
     assert!(message.contains("fmi2DoStep: step from t = ") && message.contains("last good state"), "{message}");
+    assert_eq!(fmu.log().last().unwrap().category, "logStatusDiscard");
     let (status, last) = fmu.real_status(2);
     assert_eq!((status, last), (OK, model.time()), "fmi2LastSuccessfulTime");
     assert!(last < (failed_at + 1) as f64 * h);

@@ -273,6 +273,28 @@ fn debug_logging_follows_fmi2_set_debug_logging() {
     fmu.initialise(&r, &n);
     let m = fmu.log().into_iter().find(|m| m.status == OK).expect("an information message");
     assert_eq!((m.category.as_str(), m.text.as_str()), ("logAll", "initialised at t = 0 s"));
+    // logAll's information on steps and termination, one line each.
+    let before = fmu.log().len();
+    for k in 0..3 {
+        assert_eq!(fmu.do_step(k as f64 * 0.5, 0.5), OK);
+    }
+    assert_eq!(fmu.call0("fmi2Terminate"), OK);
+    let lines: Vec<(String, String)> =
+        fmu.log()[before..].iter().map(|m| (m.category.clone(), m.text.clone())).collect();
+    let expected: Vec<(String, String)> = [
+        "stepped from t = 0 s to t = 0.5 s",
+        "stepped from t = 0.5 s to t = 1 s",
+        "stepped from t = 1 s to t = 1.5 s",
+        "terminated at t = 1.5 s",
+    ]
+    .iter()
+    .map(|t| ("logAll".into(), t.to_string()))
+    .collect();
+    assert_eq!(lines, expected);
+    // fmi2Discard has its own category.
+    assert_eq!(fmu.real_status(0).0, DISCARD);
+    let m = fmu.log().pop().unwrap();
+    assert_eq!((m.status, m.category.as_str()), (DISCARD, "logStatusDiscard"), "{}", m.text);
     assert_eq!(fmu.set_debug_logging(true, &["logNothing"]), ERROR);
     assert!(fmu.last_message().contains("unknown log category \"logNothing\""), "{}", fmu.last_message());
 }
