@@ -287,13 +287,8 @@ fn simulate(args: &RunArgs, plan: &Plan) -> Result<(), Failure> {
     let progress = Progress::new(plan.times[plan.times.len() - 1], !args.quiet);
     let record = |model: &Model, k: usize, a: f64| -> Result<(), Failure> {
         let outputs = model.outputs();
-        if let (Model::Linear(_), None) = (model, left_the_tank) {
-            let lowest = outputs.eta_probes.iter().fold(outputs.eta_left.min(outputs.eta_right), |m, &e| m.min(e));
-            if outputs.roof_contact > 0.0 {
-                left_the_tank = Some((plan.times[k], "reached the roof"));
-            } else if lowest <= -scene.fill_height {
-                left_the_tank = Some((plan.times[k], "fell to the bottom"));
-            }
+        if let (Model::Linear(linear), None) = (model, left_the_tank) {
+            left_the_tank = linear.beyond_validity().map(|what| (plan.times[k], what));
         }
         let mut row = outputs.values();
         row.push(a);

@@ -398,7 +398,10 @@ impl<M: FmuModel> Instance<M> {
                     )));
                 }
                 self.logger.info(|| format!("stepped from t = {t} s to t = {} s", t + h));
-                Ok(())
+                match self.state.model.as_mut().and_then(M::step_note) {
+                    Some(note) => Err(Failure::warning(format!("at t = {} s: {note}", t + h))),
+                    None => Ok(()),
+                }
             }
             Err(StepFailure { last_good_time, message }) => {
                 self.state.time = last_good_time;
@@ -597,6 +600,25 @@ mod tests {
             "no String variable has value reference 1: it is x, a Real, set with fmi2SetReal"
         );
         assert_eq!(i.get(BaseType::Real, &[7]).unwrap_err().message, "no Real variable has value reference 7");
+    }
+
+    /// The linear tank whose wave reaches the roof says so once, as fmi2Warning, and runs on
+    /// (reviewer's report: it returned fmi2OK with the surface below the bottom).
+    #[test]
+    fn the_linear_tank_warns_once_when_its_wave_leaves_the_tank() {
+        use crate::fmi::tank::{TankFmu, vr};
+        let mut i = instance::<TankFmu>();
+        i.enter_initialization().unwrap();
+        i.set(BaseType::Integer, &[vr::METHOD], vec![Value::Integer(1)]).unwrap();
+        i.exit_initialization().unwrap();
+        i.do_step(0.0, 0.1).unwrap();
+        // A static tilt a/g · L/2 = 1.2 m at the walls, against 1 m of freeboard: the wave overshoots it.
+        i.set(BaseType::Real, &[vr::A_X], vec![Value::Real(8.0)]).unwrap();
+        let w = i.do_step(0.1, 1.0).unwrap_err();
+        assert_eq!(w.status, WARNING);
+        assert!(w.message.starts_with("at t = 1.1 s: linear theory's surface reached the roof"), "{}", w.message);
+        assert_eq!((i.phase(), i.last_successful_time().unwrap()), (StepComplete, 1.1), "the step was taken");
+        i.do_step(1.1, 1.0).unwrap();
     }
 
     #[test]

@@ -81,6 +81,11 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
     fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure>;
     /// The values of the outputs, in the order they appear in the table.
     fn outputs(&self) -> Vec<f64>;
+    /// What the shim reports after a successful step as fmi2Warning, if anything: a condition the
+    /// model reports once, such as having left its range of validity.
+    fn step_note(&mut self) -> Option<String> {
+        None
+    }
     /// What the shim logs when initialisation mode is left: how the model set itself up from the
     /// parameters (such as a choice it made for them), if there is anything to say.
     fn setup_note(&self) -> Option<SetupNote> {

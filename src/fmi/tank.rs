@@ -268,7 +268,9 @@ start and at the first communication point at or after every <code>vtk.interval<
 <code>particles.pvd</code> listing them; restoring an FMU state rewinds the list.</li>
 <li>Only <code>probe_count</code> of the four <code>probes[i]</code> are used; the outputs of unused probes are 0.</li>
 <li>A solver failure (SPH blow-up, escaped particles, time-step collapse) ends the step with fmi2Discard at the
-last good state.</li>
+last good state; a step whose outputs would not be finite is undone, with fmi2Discard.</li>
+<li>The step in which the linear model's wave first reaches the roof, or a wall's surface the bottom, returns
+fmi2Warning and logs it (once; the model runs on): from there on its outputs are not the liquid's.</li>
 <li>Outputs at a communication point are those of the state reached with the input of the step just taken:
 the impulsive force reflects a_x of that step, not a value set afterwards.</li>
 </ul>
@@ -283,6 +285,9 @@ pub struct TankFmu {
     snapshots: Option<Snapshots>,
     /// What method `auto` chose and why (None for the other methods).
     auto: Option<SetupNote>,
+    /// Whether the master has been told that the linear model's wave left the tank (once).
+    #[serde(default)]
+    told_beyond_linear: bool,
 }
 
 /// Particle snapshots at the first communication point at or after each multiple of `interval`.
@@ -380,7 +385,7 @@ impl FmuModel for TankFmu {
             s.take(&model).map_err(ModelError)?;
             Some(s)
         };
-        Ok(TankFmu { model, start_time: experiment.start_time, snapshots, auto })
+        Ok(TankFmu { model, start_time: experiment.start_time, snapshots, auto, told_beyond_linear: false })
     }
 
     fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
@@ -404,6 +409,16 @@ impl FmuModel for TankFmu {
 
     fn setup_note(&self) -> Option<SetupNote> {
         self.auto.clone()
+    }
+
+    fn step_note(&mut self) -> Option<String> {
+        let Model::Linear(linear) = &self.model else { return None };
+        let what = linear.beyond_validity().filter(|_| !self.told_beyond_linear)?;
+        self.told_beyond_linear = true;
+        Some(format!(
+            "linear theory's surface {what}: the wave is beyond the linear model, whose outputs from here on \
+             are not the liquid's (method delta, or auto with a larger auto.expected_amplitude, models it)"
+        ))
     }
 }
 

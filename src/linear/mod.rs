@@ -108,6 +108,24 @@ impl LinearModel {
             .any(|j| elevation(&self.scene, &self.modes, &self.q, self.a_x, l * j as f64 / points as f64) >= clearance);
     }
 
+    /// Whether linear theory's wave has left the tank — its surface at the roof (ever: the flag
+    /// latches) or at a wall down to the bottom now — and which: past it the results are not the
+    /// liquid's.
+    pub fn beyond_validity(&self) -> Option<&'static str> {
+        let s = &self.scene;
+        let lowest = [0.0, s.tank.length]
+            .map(|x| elevation(s, &self.modes, &self.q, self.a_x, x))
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        if self.roof_contact {
+            Some("reached the roof")
+        } else if lowest <= -s.fill_height {
+            Some("fell to the bottom")
+        } else {
+            None
+        }
+    }
+
     /// Kinetic energy of the relative flow [J]: ½ρW ∮ φ ∂φ/∂n over the surface
     /// = ½ρW Σ q̇_n² L/(2 k_n tanh(k_n H)) = ρ W g L/4 · Σ q̇_n²/ω_n².
     fn kinetic_energy(&self) -> f64 {
