@@ -120,7 +120,8 @@ def main(argv=None):
     sys.stderr.write(result.stderr)
     for key, error in failures:
         print(f"failed {key}: {error}", file=sys.stderr)
-    return result.returncode
+    # As `slosh sweep`: 3 when cases failed (here on a worker, which the summary lists as not run).
+    return result.returncode or (3 if failures else 0)
 
 
 if __name__ == "__main__":

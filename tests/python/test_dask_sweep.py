@@ -61,3 +61,25 @@ def test_dask_sweep_equals_the_local_sweep(tmp_path):
     # A second run finds every case file and submits nothing.
     assert dask_sweep.main([str(tmp_path / "dask" / "sweep.toml"), "--slosh", slosh]) == 0
     assert summary(tmp_path / "dask" / "out" / "sweep_summary.csv") == local
+
+
+FAILING = """output = "out"
+[records]
+KOBE = {{ path = "{records}/KOBE_SHI000.csv" }}
+[methods]
+linear = {{ method = "linear" }}
+seed = {{ method = "seed", nx = [20], scene = {{ sph = {{ time_step = "adaptive", cfl = 2 }} }} }}
+[[matrix]]
+fills = [2.0]
+duration = 1.0
+"""
+
+
+def test_a_case_failing_on_a_worker_fails_the_sweep(tmp_path, capsys):
+    """The seed scheme at CFL 2 blows up within 0.1 s at nx = 20: exit 3, as `slosh sweep` gives, the
+    failure reported, and the linear case beside it written."""
+    (tmp_path / "sweep.toml").write_text(FAILING.format(records=ROOT / "records"))
+    assert dask_sweep.main([str(tmp_path / "sweep.toml"), "--workers", "2", "--slosh", slosh_binary()]) == 3
+    assert "failed KOBE_x1_H2_seed_nx20" in capsys.readouterr().err
+    rows = summary(tmp_path / "out" / "sweep_summary.csv")
+    assert [row["status"] for row in rows if row["method"] == "linear"] == ["ok"]
