@@ -322,3 +322,33 @@ fn a_scene_value_a_flag_replaces_need_not_be_valid() {
     assert!(stderr(&out).contains("fill_height = 5"), "{}", stderr(&out));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Options the run will not use are named on stderr (the run goes on): silently ignored, they look
+/// used.
+#[test]
+fn unused_options_are_warned_of() {
+    let dir = workdir("unused");
+    let warnings = |args: &[&str]| {
+        let out = slosh(&dir, &[&["run", "--duration", "0.02", "-q"][..], args].concat());
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        stderr(&out).lines().map(str::to_owned).collect::<Vec<_>>()
+    };
+    assert_eq!(
+        warnings(&["--method", "linear", "--harmonic", "1:1", "--nx", "30", "--cfl", "1"]),
+        [
+            "warning: --nx is not used: the linear model has no particles or time step",
+            "warning: --cfl is not used: the linear model has no particles or time step"
+        ]
+    );
+    assert_eq!(
+        warnings(&["--method", "linear", "--free-decay", "0.01", "--scale", "2"]),
+        ["warning: --scale is not used: a free decay has no excitation to scale"]
+    );
+    let tiny = ["--method", "seed", "--nx", "12", "--fill", "1", "--harmonic", "1:1"];
+    assert_eq!(
+        warnings(&[&tiny[..], &["--cfl", "0.3"]].concat()),
+        ["warning: --cfl is not used: the time step is fixed (--time-step adaptive)"]
+    );
+    assert!(warnings(&[&tiny[..], &["--time-step", "adaptive", "--cfl", "0.3"]].concat()).is_empty());
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -144,6 +144,29 @@ fn invalid(flag: &str, value: impl std::fmt::Display, allowed: &str) -> Failure 
     Failure::Input(Error::Invalid(format!("{flag} {value}: {allowed}")))
 }
 
+/// The options given that the run will not use, and why: a run that silently ignores a setting
+/// looks like one that used it.
+fn unused_options(args: &RunArgs, scene: &Scene) -> Vec<(&'static str, &'static str)> {
+    let sph = [("--nx", args.nx.is_some()), ("--time-step", args.time_step.is_some())];
+    let mut unused: Vec<_> = match (scene.method, scene.sph.time_step) {
+        // Auto sets the resolution and the time step of its own choice.
+        (Method::Auto, _) => Vec::new(),
+        (Method::Linear, _) => {
+            let all = sph.into_iter().chain([("--dt", args.dt.is_some()), ("--cfl", args.cfl.is_some())]);
+            all.filter(|o| o.1).map(|o| (o.0, "the linear model has no particles or time step")).collect()
+        }
+        (_, TimeStepPolicy::Fixed) if args.cfl.is_some() => {
+            vec![("--cfl", "the time step is fixed (--time-step adaptive)")]
+        }
+        (_, TimeStepPolicy::Adaptive) if args.dt.is_some() => vec![("--dt", "the time step is adaptive")],
+        _ => Vec::new(),
+    };
+    if args.free_decay.is_some() && args.scale != 1.0 {
+        unused.push(("--scale", "a free decay has no excitation to scale"));
+    }
+    unused
+}
+
 fn plan(args: &RunArgs) -> Result<Plan, Failure> {
     let mut scene = match &args.scene {
         Some(path) => Scene::from_file(path)?,
@@ -171,6 +194,9 @@ fn plan(args: &RunArgs) -> Result<Plan, Failure> {
         scene.probes = args.probes.clone();
     }
     scene.validate().map_err(Error::from)?;
+    for (flag, why) in unused_options(args, &scene) {
+        eprintln!("warning: {flag} is not used: {why}");
+    }
 
     if args.vtk.is_some() && scene.method == Method::Linear {
         return Err(invalid("--vtk", "with --method linear", "particle snapshots need an SPH method (--method seed)"));
