@@ -5,6 +5,7 @@ pub mod accuracy;
 pub mod analysis;
 pub mod auto;
 pub mod bench;
+pub mod bounds;
 pub mod cosim;
 pub mod error;
 pub mod excitation;

@@ -4,6 +4,7 @@
 //! (every field has a documented default, so an empty file is the paper's tank at H = 2 m) and
 //! validated once by [`Scene::validate`], whose errors name the field, the value and what is allowed.
 
+use crate::bounds;
 use serde::{Deserialize, Serialize};
 use std::ops::RangeBounds;
 
@@ -365,14 +366,9 @@ pub const MIN_ROWS: usize = 4;
 /// tank.length, the fewest particle rows sph.nx gives in the fill depth) are the validation's alone.
 pub mod limits {
     use super::MIN_ROWS;
-    use std::ops::Bound::{self, Excluded, Included, Unbounded};
+    use crate::bounds::{Interval, NON_NEGATIVE, POSITIVE};
+    use std::ops::Bound::{Excluded, Included};
     use std::ops::RangeInclusive;
-
-    /// A range of reals, each end included, excluded or open (it is a `RangeBounds<f64>`).
-    pub type Interval = (Bound<f64>, Bound<f64>);
-
-    const POSITIVE: Interval = (Excluded(0.0), Unbounded);
-    const NON_NEGATIVE: Interval = (Included(0.0), Unbounded);
 
     /// `tank.length`, `tank.height` and `tank.width` [m].
     pub const TANK_SIZE: Interval = POSITIVE;
@@ -394,26 +390,6 @@ pub mod limits {
     pub const AUTO_TOLERANCE: Interval = (Excluded(0.0), Excluded(1.0));
     /// `auto.expected_amplitude` [m].
     pub const AUTO_EXPECTED_AMPLITUDE: Interval = NON_NEGATIVE;
-
-    /// The values of the ends (`None` where open), whether included or not.
-    pub fn ends(range: &Interval) -> (Option<f64>, Option<f64>) {
-        let value = |b: &Bound<f64>| match b {
-            Included(v) | Excluded(v) => Some(*v),
-            Unbounded => None,
-        };
-        (value(&range.0), value(&range.1))
-    }
-
-    /// The range for people: `> 0`, `≥ 0 and < 1`, ….
-    pub fn describe(range: &Interval) -> String {
-        let end = |b: &Bound<f64>, included: &str, excluded: &str| match b {
-            Included(v) => Some(format!("{included} {v}")),
-            Excluded(v) => Some(format!("{excluded} {v}")),
-            Unbounded => None,
-        };
-        let ends: Vec<String> = [end(&range.0, "≥", ">"), end(&range.1, "≤", "<")].into_iter().flatten().collect();
-        ends.join(" and ")
-    }
 }
 
 fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Result<(), SceneError> {
@@ -426,10 +402,10 @@ fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Resul
 
 /// Checks `value` against a range of [`limits`]; `note` follows the range in the message (a unit,
 /// a reason). A range open at one end asks for a finite number: infinity is refused too.
-fn within(field: &str, value: f64, range: limits::Interval, note: &str) -> Result<(), SceneError> {
+fn within(field: &str, value: f64, range: bounds::Interval, note: &str) -> Result<(), SceneError> {
     use std::ops::Bound::Unbounded;
     let finite = if range.0 == Unbounded || range.1 == Unbounded { "a finite number " } else { "" };
-    check(field, value, range.contains(&value), format!("must be {finite}{}{note}", limits::describe(&range)))
+    check(field, value, range.contains(&value), format!("must be {finite}{}{note}", bounds::describe(&range)))
 }
 
 impl Scene {
@@ -455,7 +431,7 @@ impl Scene {
             "fill_height",
             self.fill_height,
             limits::FILL_HEIGHT.contains(&self.fill_height) && self.fill_height < self.tank.height,
-            format!("must be {} and < tank.height = {}", limits::describe(&limits::FILL_HEIGHT), self.tank.height),
+            format!("must be {} and < tank.height = {}", bounds::describe(&limits::FILL_HEIGHT), self.tank.height),
         )?;
         within("fluid.density", self.fluid.density, limits::DENSITY, "")?;
         within("fluid.viscosity", self.fluid.viscosity, limits::VISCOSITY, "")?;
@@ -467,7 +443,7 @@ impl Scene {
                 limits::PROBE.contains(&x) && x <= self.tank.length,
                 format!(
                     "must lie in the tank, {} and ≤ tank.length = {}",
-                    limits::describe(&limits::PROBE),
+                    bounds::describe(&limits::PROBE),
                     self.tank.length
                 ),
             )?;

@@ -234,7 +234,7 @@ impl Cell {
 /// schemes break, so everything else of the scene is validated and the CFL only for being > 0.
 fn free_sloshing(scene: &Scene) -> Result<Model, crate::Error> {
     let mut capped = scene.clone();
-    if let (_, Some(max)) = limits::ends(&limits::SPH_CFL) {
+    if let (_, Some(max)) = crate::bounds::ends(&limits::SPH_CFL) {
         capped.sph.cfl = scene.sph.cfl.min(max);
     }
     capped.validate()?;

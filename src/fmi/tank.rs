@@ -5,9 +5,10 @@
 
 use super::model::{Experiment, FmuModel, Inputs, ModelError, ModelInfo, SetupNote, StepFailure};
 use super::variables::{Enumeration, Kind, Value, ValueRef, Values, Variable};
+use crate::bounds::Interval;
 use crate::model::{Model, Outputs, TankModel};
 use crate::output::vtk::VtkSeries;
-use crate::scene::limits::{self, Interval};
+use crate::scene::limits;
 use crate::scene::{MIN_ROWS, Method, Scene, TimeStepPolicy};
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
@@ -78,7 +79,7 @@ fn count(field: &str, n: i32) -> Result<usize, ModelError> {
 /// A Real parameter declaring `range` as its `min`/`max`. FMI 2.0 bounds are inclusive: an excluded end
 /// (`> 0`) is declared at its value, which the scene validation refuses (the documentation says so).
 fn real(name: &str, vr: ValueRef, unit: &'static str, start: f64, range: Interval, description: &str) -> Variable {
-    let (min, max) = limits::ends(&range);
+    let (min, max) = crate::bounds::ends(&range);
     Variable::parameter(name, vr, Kind::Real { unit, min, max }, Value::Real(start), description)
 }
 
@@ -121,7 +122,7 @@ fn variables() -> Vec<Variable> {
             "m",
             s.fill_height,
             limits::FILL_HEIGHT,
-            &format!("Still-liquid depth H, {} and < tank.height", limits::describe(&limits::FILL_HEIGHT)),
+            &format!("Still-liquid depth H, {} and < tank.height", crate::bounds::describe(&limits::FILL_HEIGHT)),
         ),
         real("fluid.density", vr::DENSITY, "kg/m3", s.fluid.density, limits::DENSITY, "Rest density of the liquid"),
         real(
@@ -208,7 +209,7 @@ fn variables() -> Vec<Variable> {
         "s",
         0.1,
         VTK_INTERVAL,
-        &format!("Simulated time between particle snapshots, {}", limits::describe(&VTK_INTERVAL)),
+        &format!("Simulated time between particle snapshots, {}", crate::bounds::describe(&VTK_INTERVAL)),
     ));
     for i in 0..MAX_PROBES {
         v.push(real(
@@ -221,7 +222,7 @@ fn variables() -> Vec<Variable> {
                 "x position of probe {} (output eta_probe{}), {} and ≤ tank.length",
                 i + 1,
                 i + 1,
-                limits::describe(&limits::PROBE)
+                crate::bounds::describe(&limits::PROBE)
             ),
         ));
     }
@@ -374,7 +375,7 @@ impl FmuModel for TankFmu {
         } else if !VTK_INTERVAL.contains(&interval) {
             return Err(ModelError(format!(
                 "vtk.interval = {interval}: must be {} s",
-                limits::describe(&VTK_INTERVAL)
+                crate::bounds::describe(&VTK_INTERVAL)
             )));
         } else if let Model::Linear(_) = model {
             return Err(ModelError(format!("vtk.folder = {folder}: particle snapshots need an SPH method")));

@@ -1,7 +1,8 @@
 //! The support as an FMU (`slosh_support`): parameters m, k, ζ, u0, v0; inputs a_g and F_fluid;
 //! outputs a_tank (→ the tank FMU's `a_x`), u, v and the base shear.
 
-use super::{Support, SupportParameters};
+use super::{Support, SupportParameters, limits};
+use crate::bounds::{ANY, Interval};
 use crate::fmi::model::{Experiment, FmuModel, Inputs, ModelError, ModelInfo, StepFailure};
 use crate::fmi::variables::{Kind, Value, ValueRef, Values, Variable};
 use serde::{Deserialize, Serialize};
@@ -24,9 +25,11 @@ pub mod vr {
 
 fn variables() -> Vec<Variable> {
     let p = SupportParameters::default();
-    let real = |name, vr, unit, start, description| {
-        Variable::parameter(name, vr, Kind::Real { unit, min: None, max: None }, Value::Real(start), description)
+    let ranged = |name, vr, unit, start, range: Interval, description| {
+        let (min, max) = crate::bounds::ends(&range);
+        Variable::parameter(name, vr, Kind::Real { unit, min, max }, Value::Real(start), description)
     };
+    let real = |name, vr, unit, start, description| ranged(name, vr, unit, start, ANY, description);
     vec![
         Variable::input(
             "a_g",
@@ -43,9 +46,30 @@ fn variables() -> Vec<Variable> {
             0.0,
             "Horizontal force of the liquid on the tank, +x to the right (the tank FMU's force_net_x); held or ramped",
         ),
-        real("mass", vr::MASS, "kg", p.mass, "Mass moving with the tank base, without the liquid (> 0)"),
-        real("stiffness", vr::STIFFNESS, "N/m", p.stiffness, "Lateral stiffness of the support (> 0)"),
-        real("damping_ratio", vr::DAMPING_RATIO, "1", p.damping_ratio, "Viscous damping ratio, 0 <= zeta < 1"),
+        ranged(
+            "mass",
+            vr::MASS,
+            "kg",
+            p.mass,
+            limits::MASS,
+            "Mass moving with the tank base, without the liquid (> 0)",
+        ),
+        ranged(
+            "stiffness",
+            vr::STIFFNESS,
+            "N/m",
+            p.stiffness,
+            limits::STIFFNESS,
+            "Lateral stiffness of the support (> 0)",
+        ),
+        ranged(
+            "damping_ratio",
+            vr::DAMPING_RATIO,
+            "1",
+            p.damping_ratio,
+            limits::DAMPING_RATIO,
+            "Viscous damping ratio, 0 <= zeta < 1",
+        ),
         real("u0", vr::U0, "m", p.u0, "Initial displacement of the tank base relative to the ground"),
         real("v0", vr::V0, "m/s", p.v0, "Initial velocity of the tank base relative to the ground"),
         Variable::output(
@@ -146,5 +170,21 @@ mod tests {
         let m = SupportFmu::initialize(Values { table: &t, slots: &v }, Experiment::default()).unwrap();
         assert_eq!(m.support.parameters, SupportParameters::default());
         assert_eq!(m.outputs().len(), t.real_outputs().count());
+    }
+
+    /// The parameters declare the ranges the validation checks (reviewer: none were declared).
+    #[test]
+    fn parameters_declare_the_validated_ranges() {
+        let xml = crate::fmi::description::model_description_xml(&SupportFmu::info()).unwrap();
+        for (name, range) in
+            [("mass", limits::MASS), ("stiffness", limits::STIFFNESS), ("damping_ratio", limits::DAMPING_RATIO)]
+        {
+            let at = xml.find(&format!("name=\"{name}\"")).unwrap();
+            let element = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+            let (min, max) = crate::bounds::ends(&range);
+            assert_eq!(min, Some(0.0), "{name}");
+            assert!(element.contains("min=\"0.0\"") || element.contains("min=\"0\""), "{name}: {element}");
+            assert_eq!(max.is_some(), element.contains("max="), "{name}: {element}");
+        }
     }
 }

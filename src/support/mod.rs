@@ -45,30 +45,51 @@ impl Default for SupportParameters {
     }
 }
 
+/// The support's parameter ranges: [`SupportParameters::validate`] checks them and the support FMU
+/// declares them as `min`/`max` (see [`crate::bounds`]).
+pub mod limits {
+    use crate::bounds::{Interval, POSITIVE};
+    use std::ops::Bound::{Excluded, Included};
+
+    /// `mass` [kg].
+    pub const MASS: Interval = POSITIVE;
+    /// `stiffness` [N/m].
+    pub const STIFFNESS: Interval = POSITIVE;
+    /// `damping_ratio`: underdamped.
+    pub const DAMPING_RATIO: Interval = (Included(0.0), Excluded(1.0));
+}
+
 /// A parameter outside its allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field} = {value}: {allowed}")]
 pub struct SupportError {
     pub field: &'static str,
     pub value: f64,
-    pub allowed: &'static str,
+    pub allowed: String,
 }
 
 impl SupportParameters {
     pub fn validate(&self) -> Result<(), SupportError> {
-        let check = |field, value: f64, ok: bool, allowed| {
-            if ok { Ok(()) } else { Err(SupportError { field, value, allowed }) }
+        use std::ops::RangeBounds;
+        let within = |field, value: f64, range: crate::bounds::Interval| {
+            if value.is_finite() && range.contains(&value) {
+                Ok(())
+            } else {
+                Err(SupportError { field, value, allowed: format!("must be {}", crate::bounds::describe(&range)) })
+            }
         };
-        check("mass", self.mass, self.mass > 0.0 && self.mass.is_finite(), "must be a finite number > 0")?;
-        check(
-            "stiffness",
-            self.stiffness,
-            self.stiffness > 0.0 && self.stiffness.is_finite(),
-            "must be a finite number > 0",
-        )?;
-        check("damping_ratio", self.damping_ratio, (0.0..1.0).contains(&self.damping_ratio), "must be in [0, 1)")?;
-        check("u0", self.u0, self.u0.is_finite(), "must be finite")?;
-        check("v0", self.v0, self.v0.is_finite(), "must be finite")
+        let finite = |field, value: f64| {
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(SupportError { field, value, allowed: "must be finite".into() })
+            }
+        };
+        within("mass", self.mass, limits::MASS)?;
+        within("stiffness", self.stiffness, limits::STIFFNESS)?;
+        within("damping_ratio", self.damping_ratio, limits::DAMPING_RATIO)?;
+        finite("u0", self.u0)?;
+        finite("v0", self.v0)
     }
 
     /// Natural circular frequency ω = √(k/m) [rad/s].
@@ -186,7 +207,7 @@ mod tests {
     #[test]
     fn parameters_are_checked_by_name() {
         let e = Support::new(SupportParameters { damping_ratio: 1.0, ..params(0.0) }, 0.0, 0.0).unwrap_err();
-        assert_eq!(e.to_string(), "damping_ratio = 1: must be in [0, 1)");
+        assert_eq!(e.to_string(), "damping_ratio = 1: must be ≥ 0 and < 1");
         assert!(Support::new(SupportParameters { mass: 0.0, ..params(0.0) }, 0.0, 0.0).is_err());
         assert!((SupportParameters::default().period() - 0.5).abs() < 1e-12);
     }

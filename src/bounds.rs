@@ -1,0 +1,34 @@
+//! Allowed ranges of real parameters, each end included, excluded or open: one table per model
+//! (`scene::limits`, `support::limits`) that its validation checks and its FMU declares as
+//! `min`/`max`, so that a tool can check a value before the model is built. FMI 2.0's min/max are
+//! inclusive: an excluded end is declared as the end itself, which the validation then refuses.
+
+use std::ops::Bound::{self, Excluded, Included, Unbounded};
+
+/// A range of reals (it is a `RangeBounds<f64>`).
+pub type Interval = (Bound<f64>, Bound<f64>);
+
+pub const POSITIVE: Interval = (Excluded(0.0), Unbounded);
+pub const NON_NEGATIVE: Interval = (Included(0.0), Unbounded);
+/// Any (finite) value.
+pub const ANY: Interval = (Unbounded, Unbounded);
+
+/// The values of the ends (`None` where open), whether included or not.
+pub fn ends(range: &Interval) -> (Option<f64>, Option<f64>) {
+    let value = |b: &Bound<f64>| match b {
+        Included(v) | Excluded(v) => Some(*v),
+        Unbounded => None,
+    };
+    (value(&range.0), value(&range.1))
+}
+
+/// The range for people: `> 0`, `≥ 0 and < 1`, ….
+pub fn describe(range: &Interval) -> String {
+    let end = |b: &Bound<f64>, included: &str, excluded: &str| match b {
+        Included(v) => Some(format!("{included} {v}")),
+        Excluded(v) => Some(format!("{excluded} {v}")),
+        Unbounded => None,
+    };
+    let ends: Vec<String> = [end(&range.0, "≥", ">"), end(&range.1, "≤", "<")].into_iter().flatten().collect();
+    ends.join(" and ")
+}
