@@ -22,6 +22,17 @@ pub fn ends(range: &Interval) -> (Option<f64>, Option<f64>) {
     (value(&range.0), value(&range.1))
 }
 
+/// Whether `value` is finite and in `range`; if not, what is allowed, for the message: `must be a
+/// finite number > 0` (a range open at one end refuses infinity too), `must be ≥ 0 and < 1`.
+pub fn check(value: f64, range: &Interval) -> Result<(), String> {
+    use std::ops::RangeBounds;
+    if value.is_finite() && range.contains(&value) {
+        return Ok(());
+    }
+    let finite = if range.0 == Unbounded || range.1 == Unbounded { "a finite number " } else { "" };
+    Err(format!("must be {finite}{}", describe(range)))
+}
+
 /// The range for people: `> 0`, `≥ 0 and < 1`, ….
 pub fn describe(range: &Interval) -> String {
     let end = |b: &Bound<f64>, included: &str, excluded: &str| match b {

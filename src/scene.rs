@@ -400,12 +400,14 @@ fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Resul
     }
 }
 
-/// Checks `value` against a range of [`limits`]; `note` follows the range in the message (a unit,
-/// a reason). A range open at one end asks for a finite number: infinity is refused too.
+/// Checks `value` against a range of [`limits`] ([`bounds::check`]); `note` follows the range in the
+/// message (a unit, a reason).
 fn within(field: &str, value: f64, range: bounds::Interval, note: &str) -> Result<(), SceneError> {
-    use std::ops::Bound::Unbounded;
-    let finite = if range.0 == Unbounded || range.1 == Unbounded { "a finite number " } else { "" };
-    check(field, value, range.contains(&value), format!("must be {finite}{}{note}", bounds::describe(&range)))
+    bounds::check(value, &range).map_err(|allowed| SceneError {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed + note,
+    })
 }
 
 impl Scene {

@@ -76,13 +76,6 @@ fn count(field: &str, n: i32) -> Result<usize, ModelError> {
     usize::try_from(n).map_err(|_| ModelError(format!("{field} = {n}: must be ≥ 0")))
 }
 
-/// A Real parameter declaring `range` as its `min`/`max`. FMI 2.0 bounds are inclusive: an excluded end
-/// (`> 0`) is declared at its value, which the scene validation refuses (the documentation says so).
-fn real(name: &str, vr: ValueRef, unit: &'static str, start: f64, range: Interval, description: &str) -> Variable {
-    let (min, max) = crate::bounds::ends(&range);
-    Variable::parameter(name, vr, Kind::Real { unit, min, max }, Value::Real(start), description)
-}
-
 fn integer(name: &str, vr: ValueRef, range: RangeInclusive<usize>, start: usize, description: &str) -> Variable {
     let kind = Kind::Integer { min: Some(*range.start() as i32), max: Some(*range.end() as i32) };
     Variable::parameter(name, vr, kind, Value::Integer(start as i32), description)
@@ -99,8 +92,15 @@ fn variables() -> Vec<Variable> {
             "Absolute horizontal acceleration of the tank base, +x to the right (the liquid feels -a_x); \
              held over a step, or ramped with the derivative from fmi2SetRealInputDerivatives",
         ),
-        real("tank.length", vr::TANK_LENGTH, "m", s.tank.length, limits::TANK_SIZE, "Inner length of the tank along x"),
-        real(
+        Variable::real_parameter(
+            "tank.length",
+            vr::TANK_LENGTH,
+            "m",
+            s.tank.length,
+            limits::TANK_SIZE,
+            "Inner length of the tank along x",
+        ),
+        Variable::real_parameter(
             "tank.height",
             vr::TANK_HEIGHT,
             "m",
@@ -108,7 +108,7 @@ fn variables() -> Vec<Variable> {
             limits::TANK_SIZE,
             "Inner height from the bottom to the roof",
         ),
-        real(
+        Variable::real_parameter(
             "tank.width",
             vr::TANK_WIDTH,
             "m",
@@ -116,16 +116,23 @@ fn variables() -> Vec<Variable> {
             limits::TANK_SIZE,
             "Out-of-plane width: forces are for this width",
         ),
-        real(
+        Variable::real_parameter(
             "fill_height",
             vr::FILL_HEIGHT,
             "m",
             s.fill_height,
             limits::FILL_HEIGHT,
-            &format!("Still-liquid depth H, {} and < tank.height", crate::bounds::describe(&limits::FILL_HEIGHT)),
+            format!("Still-liquid depth H, {} and < tank.height", crate::bounds::describe(&limits::FILL_HEIGHT)),
         ),
-        real("fluid.density", vr::DENSITY, "kg/m3", s.fluid.density, limits::DENSITY, "Rest density of the liquid"),
-        real(
+        Variable::real_parameter(
+            "fluid.density",
+            vr::DENSITY,
+            "kg/m3",
+            s.fluid.density,
+            limits::DENSITY,
+            "Rest density of the liquid",
+        ),
+        Variable::real_parameter(
             "fluid.viscosity",
             vr::VISCOSITY,
             "Pa.s",
@@ -133,7 +140,14 @@ fn variables() -> Vec<Variable> {
             limits::VISCOSITY,
             "Dynamic viscosity of the liquid",
         ),
-        real("gravity", vr::GRAVITY, "m/s2", s.gravity, limits::GRAVITY, "Magnitude of gravity, acting in -y"),
+        Variable::real_parameter(
+            "gravity",
+            vr::GRAVITY,
+            "m/s2",
+            s.gravity,
+            limits::GRAVITY,
+            "Magnitude of gravity, acting in -y",
+        ),
         Variable::parameter(
             "method",
             vr::METHOD,
@@ -155,8 +169,22 @@ fn variables() -> Vec<Variable> {
             Value::Integer(item(&s.sph.time_step)),
             "SPH time-step policy",
         ),
-        real("sph.dt", vr::SPH_DT, "s", s.sph.dt, limits::SPH_DT, "SPH fixed time step (time_step = fixed)"),
-        real("sph.cfl", vr::SPH_CFL, "1", s.sph.cfl, limits::SPH_CFL, "Courant number of the adaptive SPH time step"),
+        Variable::real_parameter(
+            "sph.dt",
+            vr::SPH_DT,
+            "s",
+            s.sph.dt,
+            limits::SPH_DT,
+            "SPH fixed time step (time_step = fixed)",
+        ),
+        Variable::real_parameter(
+            "sph.cfl",
+            vr::SPH_CFL,
+            "1",
+            s.sph.cfl,
+            limits::SPH_CFL,
+            "Courant number of the adaptive SPH time step",
+        ),
         integer(
             "linear.modes",
             vr::LINEAR_MODES,
@@ -164,7 +192,7 @@ fn variables() -> Vec<Variable> {
             s.linear.modes,
             "Sloshing modes kept by the linear model",
         ),
-        real(
+        Variable::real_parameter(
             "linear.damping_ratio",
             vr::LINEAR_DAMPING_RATIO,
             "1",
@@ -180,7 +208,7 @@ fn variables() -> Vec<Variable> {
             "How many of probes[0..] are used (outputs eta_probe1.. of unused probes are 0)",
         ),
     ];
-    v.push(real(
+    v.push(Variable::real_parameter(
         "auto.tolerance",
         vr::AUTO_TOLERANCE,
         "1",
@@ -188,7 +216,7 @@ fn variables() -> Vec<Variable> {
         limits::AUTO_TOLERANCE,
         "Relative error allowed to method auto's choice, unless fmi2SetupExperiment defines a tolerance",
     ));
-    v.push(real(
+    v.push(Variable::real_parameter(
         "auto.expected_amplitude",
         vr::AUTO_EXPECTED_AMPLITUDE,
         "m",
@@ -203,22 +231,22 @@ fn variables() -> Vec<Variable> {
         Value::String(String::new()),
         "Folder for ParaView particle snapshots (SPH methods; empty: none)",
     ));
-    v.push(real(
+    v.push(Variable::real_parameter(
         "vtk.interval",
         vr::VTK_INTERVAL,
         "s",
         0.1,
         VTK_INTERVAL,
-        &format!("Simulated time between particle snapshots, {}", crate::bounds::describe(&VTK_INTERVAL)),
+        format!("Simulated time between particle snapshots, {}", crate::bounds::describe(&VTK_INTERVAL)),
     ));
     for i in 0..MAX_PROBES {
-        v.push(real(
-            &format!("probes[{i}]"),
+        v.push(Variable::real_parameter(
+            format!("probes[{i}]"),
             vr::PROBES + i as ValueRef,
             "m",
             s.tank.length * (i + 1) as f64 / (MAX_PROBES + 1) as f64,
             limits::PROBE,
-            &format!(
+            format!(
                 "x position of probe {} (output eta_probe{}), {} and ≤ tank.length",
                 i + 1,
                 i + 1,

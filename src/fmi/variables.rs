@@ -160,6 +160,20 @@ pub struct Variable {
 
 impl Variable {
     /// A fixed parameter with its start value.
+    /// A Real parameter declaring `range` as its `min`/`max`. FMI 2.0 bounds are inclusive: an
+    /// excluded end (`> 0`) is declared at its value, which the model's validation refuses.
+    pub fn real_parameter(
+        name: impl Into<String>,
+        vr: ValueRef,
+        unit: &'static str,
+        start: f64,
+        range: crate::bounds::Interval,
+        description: impl Into<String>,
+    ) -> Self {
+        let (min, max) = crate::bounds::ends(&range);
+        Variable::parameter(name, vr, Kind::Real { unit, min, max }, Value::Real(start), description)
+    }
+
     pub fn parameter(
         name: impl Into<String>,
         vr: ValueRef,

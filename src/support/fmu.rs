@@ -2,9 +2,9 @@
 //! outputs a_tank (→ the tank FMU's `a_x`), u, v and the base shear.
 
 use super::{Support, SupportParameters, limits};
-use crate::bounds::{ANY, Interval};
+use crate::bounds::ANY;
 use crate::fmi::model::{Experiment, FmuModel, Inputs, ModelError, ModelInfo, StepFailure};
-use crate::fmi::variables::{Kind, Value, ValueRef, Values, Variable};
+use crate::fmi::variables::{ValueRef, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 /// Value references.
@@ -25,11 +25,7 @@ pub mod vr {
 
 fn variables() -> Vec<Variable> {
     let p = SupportParameters::default();
-    let ranged = |name, vr, unit, start, range: Interval, description| {
-        let (min, max) = crate::bounds::ends(&range);
-        Variable::parameter(name, vr, Kind::Real { unit, min, max }, Value::Real(start), description)
-    };
-    let real = |name, vr, unit, start, description| ranged(name, vr, unit, start, ANY, description);
+    let real = |name, vr, unit, start, description| Variable::real_parameter(name, vr, unit, start, ANY, description);
     vec![
         Variable::input(
             "a_g",
@@ -46,7 +42,7 @@ fn variables() -> Vec<Variable> {
             0.0,
             "Horizontal force of the liquid on the tank, +x to the right (the tank FMU's force_net_x); held or ramped",
         ),
-        ranged(
+        Variable::real_parameter(
             "mass",
             vr::MASS,
             "kg",
@@ -54,7 +50,7 @@ fn variables() -> Vec<Variable> {
             limits::MASS,
             "Mass moving with the tank base, without the liquid (> 0)",
         ),
-        ranged(
+        Variable::real_parameter(
             "stiffness",
             vr::STIFFNESS,
             "N/m",
@@ -62,7 +58,7 @@ fn variables() -> Vec<Variable> {
             limits::STIFFNESS,
             "Lateral stiffness of the support (> 0)",
         ),
-        ranged(
+        Variable::real_parameter(
             "damping_ratio",
             vr::DAMPING_RATIO,
             "1",

@@ -70,13 +70,8 @@ pub struct SupportError {
 
 impl SupportParameters {
     pub fn validate(&self) -> Result<(), SupportError> {
-        use std::ops::RangeBounds;
-        let within = |field, value: f64, range: crate::bounds::Interval| {
-            if value.is_finite() && range.contains(&value) {
-                Ok(())
-            } else {
-                Err(SupportError { field, value, allowed: format!("must be {}", crate::bounds::describe(&range)) })
-            }
+        let within = |field, value: f64, range| {
+            crate::bounds::check(value, &range).map_err(|allowed| SupportError { field, value, allowed })
         };
         let finite = |field, value: f64| {
             if value.is_finite() {
