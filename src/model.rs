@@ -11,7 +11,7 @@
 //! - The overturning moment [N·m] is the z-moment (counter-clockwise positive) of all the liquid's
 //!   wall and bottom forces about the centre of the tank base (x = L/2, y = 0).
 
-use crate::error::SolverError;
+use crate::error::{FailureCause, SolverError};
 use crate::linear::LinearModel;
 use crate::scene::{Method, Scene};
 use crate::sph::SphModel;
@@ -156,6 +156,16 @@ impl Outputs {
 /// The base acceleration a_x(t) [m/s²] over a step. `Sync`, so that a model may evaluate it on a
 /// worker thread of its thread pool.
 pub type Acceleration<'a> = &'a (dyn Fn(f64) -> f64 + Sync);
+
+/// a_x(t) [m/s²], which must be finite: else the failure of a model at its time `time` [s].
+pub(crate) fn sample(a_x: Acceleration<'_>, t: f64, time: f64) -> Result<f64, SolverError> {
+    let a = a_x(t);
+    if a.is_finite() {
+        Ok(a)
+    } else {
+        Err(SolverError { time, cause: FailureCause::NonFinite("base acceleration a_x") })
+    }
+}
 
 /// A tank model: advanced in time under a base acceleration, observed between steps.
 pub trait TankModel {

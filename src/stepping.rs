@@ -21,8 +21,8 @@ pub fn output_times(duration: f64, interval: f64) -> Vec<f64> {
 }
 
 /// Advances `model` through the output times, calling `record(model, k, a_x(t_k))` at each of them
-/// (k = 0 before the first step, once the model has sampled a_x(t_0)). Within [t_k, t_k+1] the model sees `a_x` itself (`linear`) or the
-/// constant a_x(t_k) (`hold`). Stops at the first solver failure and returns it, the model then
+/// (k = 0 before the first step, once the model has sampled a_x(t_0)). Within [t_k, t_k+1] the model
+/// sees `a_x` itself (`linear`) or the constant a_x(t_k) (`hold`). Stops at the first solver failure and returns it, the model then
 /// being at its last good state, already recorded.
 pub fn step_through<M: TankModel, E>(
     model: &mut M,

@@ -17,7 +17,7 @@ mod pressure;
 
 use crate::error::{FailureCause, SolverError};
 use crate::loads::wall_loads;
-use crate::model::{Acceleration, Outputs, TankModel};
+use crate::model::{Acceleration, Outputs, TankModel, sample};
 use crate::scene::Scene;
 use modes::Mode;
 use oscillator::Propagator;
@@ -155,11 +155,7 @@ impl TankModel for LinearModel {
             return Err(self.fail(FailureCause::TimeBackwards { requested: t_end, current: self.time }));
         }
         if t_end == self.time {
-            let a = a_x(t_end);
-            if !a.is_finite() {
-                return Err(self.fail(FailureCause::NonFinite("base acceleration a_x")));
-            }
-            self.a_x = a;
+            self.a_x = sample(a_x, t_end, self.time)?;
             return Ok(());
         }
         let (t0, span) = (self.time, t_end - self.time);
@@ -167,17 +163,11 @@ impl TankModel for LinearModel {
         let h = span / steps;
         let (zeta, g) = (self.scene.linear.damping_ratio, self.scene.gravity);
         let propagators: Vec<Propagator> = self.modes.iter().map(|m| Propagator::new(m.omega, zeta, h)).collect();
-        let mut a0 = a_x(t0);
-        if !a0.is_finite() {
-            return Err(self.fail(FailureCause::NonFinite("base acceleration a_x")));
-        }
+        let mut a0 = sample(a_x, t0, self.time)?;
         let steps = steps as u64;
         for i in 1..=steps {
             let t1 = if i == steps { t_end } else { t0 + span * (i as f64 / steps as f64) };
-            let a1 = a_x(t1);
-            if !a1.is_finite() {
-                return Err(self.fail(FailureCause::NonFinite("base acceleration a_x")));
-            }
+            let a1 = sample(a_x, t1, self.time)?;
             // Quasi-static responses participation·a/g at both ends, stepped on copies so that a
             // failure leaves the last good state.
             let (s0, s1) = (a0 / g, a1 / g);

@@ -24,7 +24,7 @@ mod walls;
 
 use crate::error::{FailureCause, SolverError};
 use crate::loads::{Wall, wall_loads};
-use crate::model::{Acceleration, Outputs, TankModel};
+use crate::model::{Acceleration, Outputs, TankModel, sample};
 use crate::scene::{GhostPressure, Integrator, Method, Scene, TimeStepPolicy};
 use eos::{Hydrostatic, Tait};
 use integrator::History;
@@ -406,11 +406,7 @@ impl TankModel for SphModel {
             });
         }
         if t_end == self.time {
-            let a = a_x(t_end);
-            if !a.is_finite() {
-                return Err(SolverError { time: self.time, cause: FailureCause::NonFinite("base acceleration a_x") });
-            }
-            self.last_ax = a;
+            self.last_ax = sample(a_x, t_end, self.time)?;
             return Ok(());
         }
         // The steps run on a worker of the current thread pool: a step has one or two parallel pair
