@@ -7,9 +7,10 @@
 //! rates at tₙ → time step → AB update of ρ and u → Heun update of x → wall collisions → checks →
 //! commit. A step that fails its checks is not committed: the model stays at its last good state.
 //!
-//! Only the pair loops ([`rates`]) run in parallel. The per-particle updates are serial: over a
-//! few thousand particles, waking the pool's threads costs more than the loop (measured: the
-//! element-wise loops in parallel made one step no faster on one thread and slower on two).
+//! Only the pair loops ([`rates`]) run in parallel, shared by the [`Team`] of one `advance`. The
+//! per-particle updates are serial: over a few thousand particles, waking the pool's threads costs
+//! more than the loop (measured with rayon: the element-wise loops in parallel made one step no
+//! faster on one thread and slower on two).
 
 mod cell_list;
 mod eos;
@@ -19,6 +20,7 @@ mod neighbourhood;
 mod particles;
 mod rates;
 mod surface;
+mod team;
 mod wall_pressure;
 mod walls;
 
@@ -35,6 +37,7 @@ pub use particles::Particles;
 use rates::{Dissipation, PairList, RateInputs, Terms};
 use serde::{Deserialize, Serialize};
 use surface::SurfaceProbe;
+use team::Team;
 use wall_pressure::PressureProbe;
 use walls::Ghosts;
 
@@ -206,10 +209,16 @@ impl SphModel {
 
     /// The `terms` of the rates of the state `p` at base acceleration `a_x`, the interacting pairs,
     /// and for [`Terms::Momentum`] the neighbourhood with its pairs.
-    fn rates(&self, p: &Particles, a_x: f64, terms: Terms) -> (Vec<f64>, u64, Option<(Neighbourhood, PairList)>) {
+    fn rates(
+        &self,
+        team: &Team,
+        p: &Particles,
+        a_x: f64,
+        terms: Terms,
+    ) -> (Vec<f64>, u64, Option<(Neighbourhood, PairList)>) {
         let pressure = pressures(&self.eos, p);
         let nb = self.neighbourhood(p, &pressure, a_x);
-        let (rates, pairs, list) = rates::rates(&nb, p, &self.rate_inputs(a_x), terms);
+        let (rates, pairs, list) = rates::rates(team, &nb, p, &self.rate_inputs(a_x), terms);
         (rates, pairs, list.map(|list| (nb, list)))
     }
 
@@ -248,14 +257,14 @@ impl SphModel {
     /// One step towards a target `remaining` [s] ahead; returns the step taken. A step that would
     /// leave less than a millionth of itself before the target goes all the way instead; an adaptive
     /// step is shortened so that equal steps reach the target.
-    fn step(&mut self, remaining: f64, a_x: Acceleration<'_>) -> Result<f64, SolverError> {
+    fn step(&mut self, team: &Team, remaining: f64, a_x: Acceleration<'_>) -> Result<f64, SolverError> {
         let fail = |cause| SolverError { time: self.time, cause };
         let a_now = a_x(self.time);
         // The symplectic-Euler step starts with the accelerations only, and keeps the neighbourhood
         // and the pairs for its continuity pass at the same positions.
         let terms =
             if self.scheme == Scheme::Delta(Integrator::SymplecticEuler) { Terms::Momentum } else { Terms::All };
-        let (rates, pairs, kept) = self.rates(&self.particles, a_now, terms);
+        let (rates, pairs, kept) = self.rates(team, &self.particles, a_now, terms);
         let mut dt = self.time_step(&rates);
         if dt.is_nan() || dt <= 1e-12 {
             return Err(fail(FailureCause::TimeStepCollapse(dt)));
@@ -272,12 +281,12 @@ impl SphModel {
                 (ab4_heun(&self.particles, &inc, dt), 0, collision_distance)
             }
             Scheme::Delta(Integrator::Midpoint) => {
-                let (new, pairs) = self.midpoint(&rates, dt, a_x(self.time + 0.5 * dt));
+                let (new, pairs) = self.midpoint(team, &rates, dt, a_x(self.time + 0.5 * dt));
                 (new, pairs, DELTA_COLLISION * self.scene.dx())
             }
             Scheme::Delta(Integrator::SymplecticEuler) => {
                 let (nb, list) = kept.expect("the symplectic-Euler step keeps its pairs");
-                (self.symplectic_euler(&rates, dt, a_now, nb, &list), 0, DELTA_COLLISION * self.scene.dx())
+                (self.symplectic_euler(team, &rates, dt, a_now, nb, &list), 0, DELTA_COLLISION * self.scene.dx())
             }
         };
         check(&new, &self.eos).map_err(fail)?;
@@ -295,10 +304,10 @@ impl SphModel {
     }
 
     /// Steps until `t_end`, landing on it exactly.
-    fn steps_to(&mut self, t_end: f64, a_x: Acceleration<'_>) -> Result<(), SolverError> {
+    fn steps_to(&mut self, team: &Team, t_end: f64, a_x: Acceleration<'_>) -> Result<(), SolverError> {
         while self.time < t_end {
             let remaining = t_end - self.time;
-            let dt = self.step(remaining, a_x)?;
+            let dt = self.step(team, remaining, a_x)?;
             self.time = if dt == remaining { t_end } else { self.time + dt };
         }
         Ok(())
@@ -307,7 +316,7 @@ impl SphModel {
     /// The symplectic position-Verlet step (as in DualSPHysics): half a step with the rates now,
     /// rates at the midpoint, then the full step from them. The density update
     /// ρⁿ⁺¹ = ρⁿ (2 − ε)/(2 + ε), ε = −(ρ̇/ρ)^½ Δt, is the exact one for a constant divergence.
-    fn midpoint(&self, rates: &[f64], dt: f64, a_mid: f64) -> (Particles, u64) {
+    fn midpoint(&self, team: &Team, rates: &[f64], dt: f64, a_mid: f64) -> (Particles, u64) {
         let p = &self.particles;
         let n = p.len();
         let h = 0.5 * dt;
@@ -319,7 +328,7 @@ impl SphModel {
             rho: (0..n).map(|i| p.rho[i] + h * rates[i]).collect(),
             m: p.m.clone(),
         };
-        let (mid, pairs, _) = self.rates(&half, a_mid, Terms::All);
+        let (mid, pairs, _) = self.rates(team, &half, a_mid, Terms::All);
         let u: Vec<f64> = (0..n).map(|i| p.u[i] + dt * mid[n + i]).collect();
         let v: Vec<f64> = (0..n).map(|i| p.v[i] + dt * mid[2 * n + i]).collect();
         let new = Particles {
@@ -344,6 +353,7 @@ impl SphModel {
     /// [`SphModel::midpoint`], and x ← x + Δt u.
     fn symplectic_euler(
         &self,
+        team: &Team,
         rates: &[f64],
         dt: f64,
         a_now: f64,
@@ -363,7 +373,7 @@ impl SphModel {
             let weights: Vec<f64> = rates[..n].iter().map(|&sum| rates::surface_weight(sum)).collect();
             nb.set_diffusion_weights(&weights);
         }
-        let drho = rates::continuity_over(list, &nb, &kicked, &inputs);
+        let drho = rates::continuity_over(team, list, &nb, &kicked, &inputs);
         Particles {
             x: (0..n).map(|i| p.x[i] + dt * kicked.u[i]).collect(),
             y: (0..n).map(|i| p.y[i] + dt * kicked.v[i]).collect(),
@@ -425,15 +435,7 @@ impl TankModel for SphModel {
             self.last_ax = sample(a_x, t_end, self.time)?;
             return Ok(());
         }
-        // The steps run on a worker of the current thread pool: a step has one or two parallel pair
-        // loops, and each started from outside the pool would hand work across threads (measured:
-        // a quarter of the time in the kernel's scheduler with one thread).
-        if rayon::current_thread_index().is_some() {
-            return self.steps_to(t_end, a_x);
-        }
-        let mut result = Ok(());
-        rayon::scope(|s| s.spawn(|_| result = self.steps_to(t_end, a_x)));
-        result
+        Team::assemble(|team| self.steps_to(team, t_end, a_x))
     }
 
     fn outputs(&self) -> Outputs {
@@ -516,10 +518,10 @@ mod tests {
         scene.delta.surface_diffusion = true;
         let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
         model.advance(0.2, &|t| 0.5 * t).unwrap();
-        let (all, all_pairs, _) = model.rates(&model.particles, 0.1, Terms::All);
-        let (momentum, pairs, kept) = model.rates(&model.particles, 0.1, Terms::Momentum);
+        let (all, all_pairs, _) = model.rates(&Team::solo(), &model.particles, 0.1, Terms::All);
+        let (momentum, pairs, kept) = model.rates(&Team::solo(), &model.particles, 0.1, Terms::Momentum);
         let (nb, list) = kept.expect("momentum keeps its pairs");
-        let drho = rates::continuity_over(&list, &nb, &model.particles, &model.rate_inputs(0.1));
+        let drho = rates::continuity_over(&Team::solo(), &list, &nb, &model.particles, &model.rate_inputs(0.1));
         let n = model.particles.len();
         assert_eq!(drho, all[..n]);
         assert_eq!(momentum[n..], all[n..]);
@@ -547,7 +549,7 @@ mod tests {
     fn the_momentum_pass_sums_the_kernel_for_the_surface_weight() {
         let scene = faded_delta();
         let model = SphModel::with_initial_surface(&scene, |_| 0.0);
-        let (rates, _, _) = model.rates(&model.particles, 0.0, Terms::Momentum);
+        let (rates, _, _) = model.rates(&Team::solo(), &model.particles, 0.0, Terms::Momentum);
         let p = &model.particles;
         let (dx, top) = (scene.dx(), p.y.iter().fold(0.0, |m: f64, &y| m.max(y)));
         let (mut bulk, mut surface) = (0.0f64, 0.0f64);
@@ -572,17 +574,17 @@ mod tests {
         let scene = faded_delta();
         let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
         model.advance(0.3, &|_| 0.0).unwrap();
-        let (rates, _, kept) = model.rates(&model.particles, 0.0, Terms::Momentum);
+        let (rates, _, kept) = model.rates(&Team::solo(), &model.particles, 0.0, Terms::Momentum);
         let (mut nb, list) = kept.unwrap();
         let inputs = model.rate_inputs(0.0);
-        let plain = rates::continuity_over(&list, &nb, &model.particles, &inputs);
+        let plain = rates::continuity_over(&Team::solo(), &list, &nb, &model.particles, &inputs);
         let n = model.particles.len();
         let weights: Vec<f64> = rates[..n].iter().map(|&s| rates::surface_weight(s)).collect();
         nb.set_diffusion_weights(&weights);
         for (k, m) in nb.mirror.iter().enumerate() {
             assert_eq!(nb.diffusion_weight[k], weights[m.source as usize]);
         }
-        let weighted = rates::continuity_over(&list, &nb, &model.particles, &inputs);
+        let weighted = rates::continuity_over(&Team::solo(), &list, &nb, &model.particles, &inputs);
         let p = &model.particles;
         let deep = |i: usize| p.y[i] < 1.7 - 2.0 * model.kernel.radius();
         assert!((0..n).filter(|&i| deep(i)).all(|i| weighted[i] == plain[i]), "the bulk's rates changed");
@@ -602,7 +604,7 @@ mod tests {
             let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
             model.advance(0.3, &|t| 2.0 * t).unwrap();
             let a_x = 0.7;
-            let (rates, _, _) = model.rates(&model.particles, a_x, Terms::All);
+            let (rates, _, _) = model.rates(&Team::solo(), &model.particles, a_x, Terms::All);
             let p = &model.particles;
             let nb = model.neighbourhood(p, &pressures(&model.eos, p), a_x);
             let c = model.rate_inputs(a_x);

@@ -28,7 +28,8 @@
 //! duᵢ/dt += mⱼ gᵢⱼ and duⱼ/dt −= mᵢ gᵢⱼ, with
 //! gᵢⱼ = −(pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ + 2μ/(ρᵢρⱼ) (xᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + 0.01h²) uᵢⱼ
 //! (ghosts receive nothing). The points are swept in
-//! blocks of cell rows ([`BLOCK_ROWS`](super::cell_list::BLOCK_ROWS)), one parallel task each,
+//! blocks of cell rows ([`BLOCK_ROWS`](super::cell_list::BLOCK_ROWS)), one task of the step's
+//! [`Team`] each,
 //! whose pairs reach only into the next block: a task sums into its own block and into a spill
 //! for the next, added after all tasks. No two tasks write one sum, and every sum is taken in the
 //! same order whatever the number of threads.
@@ -36,7 +37,7 @@
 use super::kernel::{Kernel, SmoothingKernel};
 use super::neighbourhood::{Neighbourhood, Packed};
 use super::particles::Particles;
-use rayon::prelude::*;
+use super::team::Team;
 use std::ops::Range;
 
 /// The optional terms of the `delta` scheme.
@@ -93,13 +94,19 @@ type Rate = [f64; 3];
 /// Rates of all fluid particles, flattened as [ρ̇…, u̇…, v̇…], and the number of interactions
 /// (terms one particle receives from one neighbour: two per fluid pair, one per fluid–ghost pair).
 /// With [`Terms::Momentum`], the pairs are kept for [`continuity_over`].
-pub fn rates(nb: &Neighbourhood, fluid: &Particles, c: &RateInputs, terms: Terms) -> (Vec<f64>, u64, Option<PairList>) {
+pub fn rates(
+    team: &Team,
+    nb: &Neighbourhood,
+    fluid: &Particles,
+    c: &RateInputs,
+    terms: Terms,
+) -> (Vec<f64>, u64, Option<PairList>) {
     // One monomorphised loop per kernel and set of terms: no per-pair test of what to compute.
     let (rates, pairs, list) = match (c.kernel, terms) {
-        (Kernel::Spiky(k), Terms::All) => pair_loop::<_, false>(k, nb, c),
-        (Kernel::Wendland(k), Terms::All) => pair_loop::<_, false>(k, nb, c),
-        (Kernel::Spiky(k), Terms::Momentum) => pair_loop::<_, true>(k, nb, c),
-        (Kernel::Wendland(k), Terms::Momentum) => pair_loop::<_, true>(k, nb, c),
+        (Kernel::Spiky(k), Terms::All) => pair_loop::<_, false>(team, k, nb, c),
+        (Kernel::Wendland(k), Terms::All) => pair_loop::<_, false>(team, k, nb, c),
+        (Kernel::Spiky(k), Terms::Momentum) => pair_loop::<_, true>(team, k, nb, c),
+        (Kernel::Wendland(k), Terms::Momentum) => pair_loop::<_, true>(team, k, nb, c),
     };
     let n = fluid.len();
     let mut out = vec![0.0; 3 * n];
@@ -113,9 +120,15 @@ pub fn rates(nb: &Neighbourhood, fluid: &Particles, c: &RateInputs, terms: Terms
 /// neighbourhood's current velocities: the same figures as the density rates of [`Terms::All`],
 /// unless the neighbourhood carries diffusion weights (each pair's diffusion times the smaller of
 /// its points').
-pub fn continuity_over(list: &PairList, nb: &Neighbourhood, fluid: &Particles, c: &RateInputs) -> Vec<f64> {
+pub fn continuity_over(
+    team: &Team,
+    list: &PairList,
+    nb: &Neighbourhood,
+    fluid: &Particles,
+    c: &RateInputs,
+) -> Vec<f64> {
     let weighted = !nb.diffusion_weight.is_empty();
-    let (rates, _) = by_blocks(nb, |block, points, sums| {
+    let (rates, _) = by_blocks(team, nb, |block, points, sums| {
         let kept = &list.blocks[block];
         let first = points.start;
         let mut start = 0;
@@ -177,29 +190,24 @@ fn continuity(qa: &Packed, qb: &Packed, f: f64, c: &RateInputs, weight: f64) -> 
 }
 
 /// Runs `sweep(block, points, sums)` for every block of the neighbourhood's cell list (see
-/// [`CellList::block_bounds`](super::cell_list::CellList::block_bounds)), one parallel task each:
+/// [`CellList::block_bounds`](super::cell_list::CellList::block_bounds)), one task of the `team` each:
 /// `points` are the block's sorted positions, and `sums` holds the block's points and then the next
 /// block's (its spill), from `points.start` on; then adds each block's spill to the next block.
 /// Returns the rates of all points in cell order, and what each sweep returned.
 fn by_blocks<T: Send>(
+    team: &Team,
     nb: &Neighbourhood,
     sweep: impl Fn(usize, Range<usize>, &mut [Rate]) -> T + Sync,
 ) -> (Vec<Rate>, Vec<T>) {
     let bounds = nb.cells.block_bounds();
     let blocks = bounds.len() - 1;
-    // One task per block: halving the range as rayon does by default left one thread the fluid
-    // and the other the empty rows above it.
-    let swept: Vec<(Vec<Rate>, Vec<Rate>, T)> = (0..blocks)
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|block| {
-            // One buffer for both, so that a sum needs no test of which it falls in.
-            let mut own = vec![[0.0; 3]; bounds[(block + 2).min(blocks)] - bounds[block]];
-            let t = sweep(block, bounds[block]..bounds[block + 1], &mut own);
-            let spill = own.split_off(bounds[block + 1] - bounds[block]);
-            (own, spill, t)
-        })
-        .collect();
+    let swept: Vec<(Vec<Rate>, Vec<Rate>, T)> = team.map(blocks, |block| {
+        // One buffer for both, so that a sum needs no test of which it falls in.
+        let mut own = vec![[0.0; 3]; bounds[(block + 2).min(blocks)] - bounds[block]];
+        let t = sweep(block, bounds[block]..bounds[block + 1], &mut own);
+        let spill = own.split_off(bounds[block + 1] - bounds[block]);
+        (own, spill, t)
+    });
     let mut rates = Vec::with_capacity(nb.packed.len());
     let mut results = Vec::with_capacity(blocks);
     let mut below: Vec<Rate> = Vec::new();
@@ -218,6 +226,7 @@ fn by_blocks<T: Send>(
 /// The pair loop over all points in cell order, rates in cell order; MOMENTUM_ONLY: without the
 /// density rates, the pairs kept for [`continuity_over`].
 fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
+    team: &Team,
     kernel: K,
     nb: &Neighbourhood,
     c: &RateInputs,
@@ -231,7 +240,7 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     // Room for the pairs of a packed lattice, each once: π R² / (2 V) per point (14 at h = 1.5Δx,
     // 25 at 2Δx), half as many again for disorder, so the kept lists do not regrow.
     let per_point = nb.packed.first().map_or(0.0, |q| 1.5 * std::f64::consts::PI * r2max / (2.0 * q.volume()));
-    let (rates, swept) = by_blocks(nb, |_, points, sums| {
+    let (rates, swept) = by_blocks(team, nb, |_, points, sums| {
         let first = points.start;
         let mut kept = PairBlock::default();
         if MOMENTUM_ONLY {
