@@ -57,7 +57,7 @@ pub struct LinearModel {
 
 impl LinearModel {
     /// Whether a restored state (an FMU state read back from bytes) is one a step can run from: a
-    /// valid scene, an amplitude and a rate per kept mode, finite values.
+    /// valid scene, an amplitude and a rate per kept mode, finite values, the modes its scene gives.
     pub fn check_restored(&self) -> Result<(), String> {
         self.scene.validate().map_err(|e| e.to_string())?;
         let n = self.modes.len();
@@ -66,6 +66,9 @@ impl LinearModel {
         }
         if self.q.iter().chain(&self.q_dot).chain([&self.time, &self.a_x]).any(|x| !x.is_finite()) {
             return Err("a modal amplitude, the time or a_x is not finite".into());
+        }
+        if self.modes != modes::modes(&self.scene) {
+            return Err("modes other than its scene's".into());
         }
         Ok(())
     }

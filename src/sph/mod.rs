@@ -58,6 +58,46 @@ enum Scheme {
     Delta(Integrator),
 }
 
+/// What a model derives from its scene, fixed at construction.
+#[derive(Debug, PartialEq)]
+struct Physics {
+    scheme: Scheme,
+    kernel: Kernel,
+    eos: Tait,
+    dissipation: Dissipation,
+}
+
+impl Physics {
+    fn of(scene: &Scene) -> Physics {
+        let dx = scene.dx();
+        let eos = Tait::new(scene.fluid.density, scene.gravity, scene.fill_height, scene.sph.stiffness);
+        match scene.method {
+            Method::Delta => {
+                let k = Wendland::new(scene.delta.smoothing_ratio * dx);
+                let hc = k.h() * eos.sound_speed();
+                Physics {
+                    scheme: Scheme::Delta(scene.delta.integrator),
+                    kernel: Kernel::Wendland(k),
+                    eos,
+                    dissipation: Dissipation {
+                        diffusion: scene.delta.diffusion * hc,
+                        artificial_viscosity: scene.delta.artificial_viscosity * hc,
+                    },
+                }
+            }
+            _ => Physics {
+                scheme: Scheme::Seed {
+                    collision_distance: scene.seed.collision_distance * scene.seed.smoothing_ratio * dx,
+                    hydrostatic_ghosts: scene.seed.ghost_pressure == GhostPressure::Hydrostatic,
+                },
+                kernel: Kernel::Spiky(Spiky::new(scene.seed.smoothing_ratio * dx)),
+                eos,
+                dissipation: Dissipation::default(),
+            },
+        }
+    }
+}
+
 /// The SPH model's full state: cloning and (de)serialising it capture everything, so a restored
 /// copy continues bit for bit as the original would.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -106,27 +146,7 @@ impl SphModel {
     /// The model with the particles `build(ρ(p), consistent_mass)` makes, from the inverse of the
     /// equation of state and whether the scheme wants masses consistent with the densities.
     fn with_particles(scene: &Scene, build: impl FnOnce(&dyn Fn(f64) -> f64, bool) -> Particles) -> SphModel {
-        let dx = scene.dx();
-        let eos = Tait::new(scene.fluid.density, scene.gravity, scene.fill_height, scene.sph.stiffness);
-        let (scheme, kernel, dissipation) = match scene.method {
-            Method::Delta => {
-                let k = Wendland::new(scene.delta.smoothing_ratio * dx);
-                let hc = k.h() * eos.sound_speed();
-                let d = Dissipation {
-                    diffusion: scene.delta.diffusion * hc,
-                    artificial_viscosity: scene.delta.artificial_viscosity * hc,
-                };
-                (Scheme::Delta(scene.delta.integrator), Kernel::Wendland(k), d)
-            }
-            _ => (
-                Scheme::Seed {
-                    collision_distance: scene.seed.collision_distance * scene.seed.smoothing_ratio * dx,
-                    hydrostatic_ghosts: scene.seed.ghost_pressure == GhostPressure::Hydrostatic,
-                },
-                Kernel::Spiky(Spiky::new(scene.seed.smoothing_ratio * dx)),
-                Dissipation::default(),
-            ),
-        };
+        let Physics { scheme, kernel, eos, dissipation } = Physics::of(scene);
         SphModel {
             scene: scene.clone(),
             scheme,
@@ -163,7 +183,8 @@ impl SphModel {
     }
 
     /// Whether a restored state (an FMU state read back from bytes) is one a step can run from: a
-    /// valid scene, particle arrays of one length, finite values, a rate history of that length.
+    /// valid scene, particle arrays of one length, finite values, a rate history of that length,
+    /// and the physics its scene gives.
     pub fn check_restored(&self) -> Result<(), String> {
         self.scene.validate().map_err(|e| e.to_string())?;
         let p = &self.particles;
@@ -177,6 +198,10 @@ impl SphModel {
         }
         if self.history.rates.iter().any(|r| r.len() != 3 * n) {
             return Err(format!("a rate history not of the {n} particles"));
+        }
+        let held = Physics { scheme: self.scheme, kernel: self.kernel, eos: self.eos, dissipation: self.dissipation };
+        if held != Physics::of(&self.scene) {
+            return Err("a scheme, kernel, equation of state or dissipation other than its scene's".into());
         }
         Ok(())
     }

@@ -82,6 +82,12 @@ fn sph_through_the_fmu_is_the_library_and_restores_bitwise() {
     assert_eq!(fmu.deserialize(crafted.as_bytes(), &mut bad), ERROR);
     assert!(fmu.last_message().contains("particle arrays of different lengths"), "{}", fmu.last_message());
     assert!(bad.is_null());
+    // So is one whose scene gives other physics than the state holds (a stiffer equation of state).
+    let at = text.find(r#""stiffness":"#).expect("the stiffness in the state's scene") + r#""stiffness":"#.len();
+    let crafted = format!("{}400.0{}", &text[..at], &text[at + text[at..].find(',').unwrap()..]);
+    assert_eq!(fmu.deserialize(crafted.as_bytes(), &mut bad), ERROR);
+    assert!(fmu.last_message().contains("equation of state"), "{}", fmu.last_message());
+    assert!(bad.is_null());
     assert_eq!(fmu.free_state(&mut state), OK);
     assert_eq!(fmu.free_state(&mut restored), OK);
 }

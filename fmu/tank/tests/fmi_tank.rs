@@ -117,6 +117,12 @@ fn restoring_a_state_and_continuing_is_bitwise_the_uninterrupted_run() {
     assert_eq!(other.deserialize(crafted.as_bytes(), &mut bad), ERROR);
     assert!(other.last_message().contains("amplitudes"), "{}", other.last_message());
     assert!(bad.is_null());
+    // So is one whose scene gives other modes than the state holds (another fill).
+    let at = text.find(r#""fill_height":"#).expect("the fill in the state's scene") + r#""fill_height":"#.len();
+    let crafted = format!("{}1.5{}", &text[..at], &text[at + text[at..].find(',').unwrap()..]);
+    assert_eq!(other.deserialize(crafted.as_bytes(), &mut bad), ERROR);
+    assert!(other.last_message().contains("modes other than"), "{}", other.last_message());
+    assert!(bad.is_null());
 
     for (i, s) in [(&fmu, &mut state), (&other, &mut restored)] {
         assert_eq!(i.free_state(s), OK);
