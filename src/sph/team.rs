@@ -9,6 +9,8 @@
 //! Tasks are claimed in order from a shared counter and their results returned in task order,
 //! so what a loop computes does not depend on how many threads shared it.
 
+use std::any::Any;
+use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
@@ -27,7 +29,7 @@ pub struct Team {
     finished: AtomicUsize,
     /// Set when the team disbands: helpers return.
     stop: AtomicBool,
-    /// Set when a helper's task panicked (its task never finishes).
+    /// Set when a helper's task panicked (its task never finishes): the caller stops waiting for it.
     failed: AtomicBool,
     slot: Mutex<Slot>,
 }
@@ -40,6 +42,10 @@ struct Slot {
     tasks: usize,
     /// Helpers inside the loop: `job` stays valid while any is.
     active: usize,
+    /// What a helper's task panicked with, for the caller to resume: the loop panics with the task's
+    /// own payload whichever thread ran it (a panic of the caller's own would be a second one, and
+    /// rayon's scope passes on whichever of the two it records first).
+    panic: Option<Box<dyn Any + Send>>,
 }
 
 /// A loop's task function with its lifetime erased. Valid while it is in the slot or any helper is
@@ -99,25 +105,28 @@ impl Team {
     }
 
     /// Publishes the loop, takes tasks until none is left, and returns once every task has
-    /// finished and no helper holds `task` any more.
+    /// finished and no helper holds `task` any more; a helper's panic is resumed then.
     fn run(&self, tasks: usize, task: &(dyn Fn(usize) + Sync)) {
         // No helper is inside a loop now (the last `run` waited for them), so none reads these.
         self.next.store(0, Ordering::Relaxed);
         self.finished.store(0, Ordering::Relaxed);
         {
             let mut slot = lock(&self.slot);
-            // SAFETY: only the lifetime is erased; `_close` below ends every use of the pointer
+            // SAFETY: only the lifetime is erased; `close` below ends every use of the pointer
             // before this function returns or unwinds.
             let erased: &'static (dyn Fn(usize) + Sync) = unsafe { std::mem::transmute(task) };
             slot.job = Some(Job(erased));
             slot.tasks = tasks;
+            slot.panic = None;
         }
-        let _close = Close(self);
+        let close = Close(self);
         self.generation.fetch_add(1, Ordering::Release);
         self.take_tasks(task, tasks);
         wait_until(|| self.finished.load(Ordering::Acquire) == tasks || self.failed.load(Ordering::Acquire));
-        if self.failed.load(Ordering::Acquire) {
-            panic!("a task of the team's loop panicked on a helper thread");
+        // Once the helpers have left, none records a panic.
+        drop(close);
+        if let Some(payload) = lock(&self.slot).panic.take() {
+            std::panic::resume_unwind(payload);
         }
     }
 
@@ -151,10 +160,16 @@ impl Team {
                     None => continue,
                 }
             };
-            let _leave = Leave(self);
             // SAFETY: the slot held the job when this helper became active, and `run` waits for
             // active helpers before the function's lifetime ends.
-            self.take_tasks(unsafe { &*job.0 }, tasks);
+            let task = unsafe { &*job.0 };
+            let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| self.take_tasks(task, tasks)));
+            let mut slot = lock(&self.slot);
+            if let Err(payload) = outcome {
+                slot.panic.get_or_insert(payload);
+                self.failed.store(true, Ordering::Release);
+            }
+            slot.active -= 1;
         }
     }
 }
@@ -183,18 +198,6 @@ impl Drop for Close<'_> {
     fn drop(&mut self) {
         lock(&self.0.slot).job = None;
         wait_until(|| lock(&self.0.slot).active == 0);
-    }
-}
-
-/// A helper leaving a loop (also when its task panics: the caller must not wait for it).
-struct Leave<'a>(&'a Team);
-
-impl Drop for Leave<'_> {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            self.0.failed.store(true, Ordering::Release);
-        }
-        lock(&self.0.slot).active -= 1;
     }
 }
 
@@ -252,6 +255,32 @@ mod tests {
             })
         });
         assert_ne!(threads[0], threads[1]);
+    }
+
+    /// A task that panics on a helper ends its loop with its own panic, as on the caller or a team of
+    /// one: the panic does not depend on the thread that ran the task. The next loop runs as usual.
+    #[test]
+    fn a_helpers_panic_is_the_loops() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let got = pool.install(|| {
+            Team::assemble(|team| {
+                let (caller, started) = (std::thread::current().id(), AtomicUsize::new(0));
+                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    team.map(2, |_| {
+                        started.fetch_add(1, Ordering::AcqRel);
+                        // As in `helpers_take_tasks`: one task runs on the helper.
+                        let t = std::time::Instant::now();
+                        while started.load(Ordering::Acquire) < 2 && t.elapsed().as_secs() < 10 {
+                            std::hint::spin_loop();
+                        }
+                        assert!(std::thread::current().id() == caller, "a task on the helper");
+                    })
+                }));
+                let message = outcome.err().and_then(|p| p.downcast_ref::<&str>().copied());
+                (message, team.map(3, |i| i))
+            })
+        });
+        assert_eq!(got, (Some("a task on the helper"), vec![0, 1, 2]));
     }
 
     /// A task that panics on a helper ends the loop with a panic instead of a wait for ever, and the
