@@ -76,6 +76,10 @@ impl Team {
 
     /// Runs `work` with a team of the calling thread and the current rayon pool's other workers
     /// (those not busy elsewhere join when they are free; the caller never waits for one to start).
+    /// Neither `work` nor a task may wait on rayon (`join`, `scope`, a parallel iterator, a yield):
+    /// a thread waiting in rayon runs other jobs meanwhile, and one that picks up a helper's job
+    /// spins in it until that team disbands, which may wait for that very thread (tasks that
+    /// `join` hung pools of three and four threads within a few thousand loops).
     pub fn assemble<R: Send>(work: impl FnOnce(&Team) -> R + Send) -> R {
         let helpers = rayon::current_num_threads() - 1;
         if helpers == 0 {
