@@ -212,6 +212,16 @@ impl SphModel {
         (self.pairs, self.steps)
     }
 
+    /// Threads worth a team for this scene's pair loops: one per two of their tasks (blocks of cell
+    /// rows, each a kernel radius tall) that hold the liquid at rest, ghosts below the bottom
+    /// included. Dynamic claiming gains little beyond that, and on a machine of many cores the
+    /// rest would only spin (at nx = 60, H = 2 m: 6 threads).
+    fn team_size(&self) -> usize {
+        let r = self.kernel.radius();
+        let tasks = ((self.scene.fill_height + r) / r).ceil() as usize;
+        tasks.div_ceil(2)
+    }
+
     /// Fluid and ghosts of the state `p` under the base acceleration `a_x`.
     fn neighbourhood(&self, p: &Particles, pressure: &[f64], a_x: f64) -> Neighbourhood {
         let (l, ht) = (self.scene.tank.length, self.scene.tank.height);
@@ -460,7 +470,7 @@ impl TankModel for SphModel {
             self.last_ax = sample(a_x, t_end, self.time)?;
             return Ok(());
         }
-        Team::assemble(|team| self.steps_to(team, t_end, a_x))
+        Team::assemble(self.team_size(), |team| self.steps_to(team, t_end, a_x))
     }
 
     fn outputs(&self) -> Outputs {
@@ -614,6 +624,21 @@ mod tests {
         let deep = |i: usize| p.y[i] < 1.7 - 2.0 * model.kernel.radius();
         assert!((0..n).filter(|&i| deep(i)).all(|i| weighted[i] == plain[i]), "the bulk's rates changed");
         assert!((0..n).any(|i| weights[i] == 0.0 && weighted[i] != plain[i]), "no surface rate changed");
+    }
+
+    /// The team grows with the blocks of cell rows the liquid fills: 6 threads at the paper's
+    /// nx = 60 (11 blocks of 0.2 m for 2 m of water and the ghosts below), 21 at nx = 240.
+    #[test]
+    fn the_team_has_a_thread_per_two_liquid_blocks() {
+        let size = |nx| {
+            let scene = Scene {
+                method: Method::Delta,
+                sph: crate::scene::SphSettings { nx, ..Default::default() },
+                ..Scene::default()
+            };
+            SphModel::new(&scene).team_size()
+        };
+        assert_eq!((size(60), size(240)), (6, 21));
     }
 
     /// The pair loop (each pair once, in blocks of cell rows) gives the rates of the direct double

@@ -74,14 +74,15 @@ impl Team {
         }
     }
 
-    /// Runs `work` with a team of the calling thread and the current rayon pool's other workers
-    /// (those not busy elsewhere join when they are free; the caller never waits for one to start).
+    /// Runs `work` with a team of the calling thread and up to `threads` − 1 of the current rayon
+    /// pool's other workers (those not busy elsewhere join when they are free; the caller never
+    /// waits for one to start).
     /// Neither `work` nor a task may wait on rayon (`join`, `scope`, a parallel iterator, a yield):
     /// a thread waiting in rayon runs other jobs meanwhile, and one that picks up a helper's job
     /// spins in it until that team disbands, which may wait for that very thread (tasks that
     /// `join` hung pools of three and four threads within a few thousand loops).
-    pub fn assemble<R: Send>(work: impl FnOnce(&Team) -> R + Send) -> R {
-        let helpers = rayon::current_num_threads() - 1;
+    pub fn assemble<R: Send>(threads: usize, work: impl FnOnce(&Team) -> R + Send) -> R {
+        let helpers = rayon::current_num_threads().min(threads).saturating_sub(1);
         if helpers == 0 {
             return work(&Team::solo());
         }
@@ -225,7 +226,7 @@ mod tests {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             let runs = AtomicUsize::new(0);
             pool.install(|| {
-                Team::assemble(|team| {
+                Team::assemble(usize::MAX, |team| {
                     for tasks in (0..500).map(|k| k % 13) {
                         let got = team.map(tasks, |i| {
                             runs.fetch_add(1, Ordering::Relaxed);
@@ -245,7 +246,7 @@ mod tests {
     fn helpers_take_tasks() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let threads = pool.install(|| {
-            Team::assemble(|team| {
+            Team::assemble(usize::MAX, |team| {
                 let started = AtomicUsize::new(0);
                 team.map(2, |_| {
                     started.fetch_add(1, Ordering::AcqRel);
@@ -261,13 +262,35 @@ mod tests {
         assert_ne!(threads[0], threads[1]);
     }
 
+    /// A team takes no more of the pool's threads than it is given.
+    #[test]
+    fn a_team_takes_at_most_its_threads() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+        let ids = Mutex::new(std::collections::HashSet::new());
+        pool.install(|| {
+            Team::assemble(2, |team| {
+                for _ in 0..200 {
+                    team.map(8, |_| {
+                        let t = std::time::Instant::now();
+                        while t.elapsed().as_micros() < 20 {
+                            std::hint::spin_loop();
+                        }
+                        lock(&ids).insert(std::thread::current().id());
+                    });
+                }
+            })
+        });
+        let n = ids.into_inner().unwrap().len();
+        assert!((1..=2).contains(&n), "{n} threads");
+    }
+
     /// A task that panics on a helper ends its loop with its own panic, as on the caller or a team of
     /// one: the panic does not depend on the thread that ran the task. The next loop runs as usual.
     #[test]
     fn a_helpers_panic_is_the_loops() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let got = pool.install(|| {
-            Team::assemble(|team| {
+            Team::assemble(usize::MAX, |team| {
                 let (caller, started) = (std::thread::current().id(), AtomicUsize::new(0));
                 let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     team.map(2, |_| {
@@ -293,7 +316,7 @@ mod tests {
     fn a_panicking_task_ends_the_loop() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            pool.install(|| Team::assemble(|team| team.map(64, |i| assert!(i != 40, "task 40"))))
+            pool.install(|| Team::assemble(usize::MAX, |team| team.map(64, |i| assert!(i != 40, "task 40"))))
         }));
         assert!(outcome.is_err());
     }
