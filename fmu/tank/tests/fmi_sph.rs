@@ -75,19 +75,9 @@ fn sph_through_the_fmu_is_the_library_and_restores_bitwise() {
     assert_eq!(again, uninterrupted);
     // A state whose particle arrays disagree (one x fewer) is refused when it is read, not at the
     // next step.
-    let text = String::from_utf8(bytes.clone()).unwrap();
-    let at = text.find(r#""particles":{"x":["#).expect("the particles in the state") + r#""particles":{"x":["#.len();
-    let crafted = format!("{}{}", &text[..at], &text[at + text[at..].find(',').unwrap() + 1..]);
-    let mut bad = std::ptr::null_mut();
-    assert_eq!(fmu.deserialize(crafted.as_bytes(), &mut bad), ERROR);
-    assert!(fmu.last_message().contains("particle arrays of different lengths"), "{}", fmu.last_message());
-    assert!(bad.is_null());
+    fmu.assert_refuses(&crafted(&bytes, r#""particles":{"x":["#, ""), "particle arrays of different lengths");
     // So is one whose scene gives other physics than the state holds (a stiffer equation of state).
-    let at = text.find(r#""stiffness":"#).expect("the stiffness in the state's scene") + r#""stiffness":"#.len();
-    let crafted = format!("{}400.0{}", &text[..at], &text[at + text[at..].find(',').unwrap()..]);
-    assert_eq!(fmu.deserialize(crafted.as_bytes(), &mut bad), ERROR);
-    assert!(fmu.last_message().contains("equation of state"), "{}", fmu.last_message());
-    assert!(bad.is_null());
+    fmu.assert_refuses(&crafted(&bytes, r#""stiffness":"#, "400.0,"), "equation of state");
     assert_eq!(fmu.free_state(&mut state), OK);
     assert_eq!(fmu.free_state(&mut restored), OK);
 }

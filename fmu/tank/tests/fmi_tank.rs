@@ -106,23 +106,13 @@ fn restoring_a_state_and_continuing_is_bitwise_the_uninterrupted_run() {
     let mut bad = std::ptr::null_mut();
     let foreign =
         String::from_utf8(bytes.clone()).unwrap().replacen(&guid(), "{00000000-0000-0000-0000-000000000000}", 1);
-    assert_eq!(other.deserialize(foreign.as_bytes(), &mut bad), ERROR);
-    assert!(other.last_message().contains("from GUID {00000000"), "{}", other.last_message());
+    other.assert_refuses(foreign.as_bytes(), "from GUID {00000000");
     assert_eq!(other.deserialize(&bytes[..bytes.len() / 2], &mut bad), ERROR);
     assert!(bad.is_null());
     // A state with one modal amplitude fewer than its modes is refused when it is read.
-    let text = String::from_utf8(bytes.clone()).unwrap();
-    let at = text.find(r#""q":["#).expect("the modal amplitudes in the state") + r#""q":["#.len();
-    let crafted = format!("{}{}", &text[..at], &text[at + text[at..].find(',').unwrap() + 1..]);
-    assert_eq!(other.deserialize(crafted.as_bytes(), &mut bad), ERROR);
-    assert!(other.last_message().contains("amplitudes"), "{}", other.last_message());
-    assert!(bad.is_null());
+    other.assert_refuses(&crafted(&bytes, r#""q":["#, ""), "amplitudes");
     // So is one whose scene gives other modes than the state holds (another fill).
-    let at = text.find(r#""fill_height":"#).expect("the fill in the state's scene") + r#""fill_height":"#.len();
-    let crafted = format!("{}1.5{}", &text[..at], &text[at + text[at..].find(',').unwrap()..]);
-    assert_eq!(other.deserialize(crafted.as_bytes(), &mut bad), ERROR);
-    assert!(other.last_message().contains("modes other than"), "{}", other.last_message());
-    assert!(bad.is_null());
+    other.assert_refuses(&crafted(&bytes, r#""fill_height":"#, "1.5,"), "modes other than");
 
     for (i, s) in [(&fmu, &mut state), (&other, &mut restored)] {
         assert_eq!(i.free_state(s), OK);

@@ -30,6 +30,15 @@ pub fn guid() -> String {
     slosh::fmi::description::guid(&TankFmu::info()).unwrap()
 }
 
+/// A crafted copy of the serialised state `bytes`: what follows the first `key` up to and
+/// including the next comma replaced by `with` (empty: the first element of an array removed).
+pub fn crafted(bytes: &[u8], key: &str, with: &str) -> Vec<u8> {
+    let text = std::str::from_utf8(bytes).expect("a serialised state is JSON text");
+    let at = text.find(key).unwrap_or_else(|| panic!("{key} in the state")) + key.len();
+    let end = at + text[at..].find(',').expect("a comma after the value") + 1;
+    format!("{}{with}{}", &text[..at], &text[end..]).into_bytes()
+}
+
 /// One logged message: status, category, and the text after formatting.
 #[derive(Clone, Debug)]
 pub struct Message {
@@ -237,6 +246,15 @@ impl Instance {
             unsafe extern "C" fn(Ptr, *const c_char, usize, *mut Ptr) -> c_int
         );
         unsafe { f(self.c, bytes.as_ptr() as *const c_char, bytes.len(), state) }
+    }
+
+    /// Asserts that fmi2DeSerializeFMUstate refuses `bytes` with a message containing `reason`
+    /// and hands back no state.
+    pub fn assert_refuses(&self, bytes: &[u8], reason: &str) {
+        let mut state = std::ptr::null_mut();
+        assert_eq!(self.deserialize(bytes, &mut state), ERROR);
+        assert!(self.last_message().contains(reason), "{}", self.last_message());
+        assert!(state.is_null());
     }
 
     /// Sets parameters and initialises at t = 0; panics on failure.
