@@ -218,6 +218,16 @@ impl Drop for Disband<'_> {
 mod tests {
     use super::*;
 
+    /// One of two tasks: counts itself started and waits (at most 10 s) for the other to start, so
+    /// that one thread cannot run both.
+    fn wait_for_each_other(started: &AtomicUsize) {
+        started.fetch_add(1, Ordering::AcqRel);
+        let t = std::time::Instant::now();
+        while started.load(Ordering::Acquire) < 2 && t.elapsed().as_secs() < 10 {
+            std::hint::spin_loop();
+        }
+    }
+
     /// Every task runs once and the results come back in task order, over many loops, on a team of
     /// two or on the caller alone.
     #[test]
@@ -249,12 +259,7 @@ mod tests {
             Team::assemble(usize::MAX, |team| {
                 let started = AtomicUsize::new(0);
                 team.map(2, |_| {
-                    started.fetch_add(1, Ordering::AcqRel);
-                    // Each task waits (a bounded time) for the other to start: one thread cannot run both.
-                    let t = std::time::Instant::now();
-                    while started.load(Ordering::Acquire) < 2 && t.elapsed().as_secs() < 10 {
-                        std::hint::spin_loop();
-                    }
+                    wait_for_each_other(&started);
                     std::thread::current().id()
                 })
             })
@@ -294,12 +299,7 @@ mod tests {
                 let (caller, started) = (std::thread::current().id(), AtomicUsize::new(0));
                 let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     team.map(2, |_| {
-                        started.fetch_add(1, Ordering::AcqRel);
-                        // As in `helpers_take_tasks`: one task runs on the helper.
-                        let t = std::time::Instant::now();
-                        while started.load(Ordering::Acquire) < 2 && t.elapsed().as_secs() < 10 {
-                            std::hint::spin_loop();
-                        }
+                        wait_for_each_other(&started);
                         assert!(std::thread::current().id() == caller, "a task on the helper");
                     })
                 }));
