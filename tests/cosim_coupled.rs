@@ -48,9 +48,7 @@ harmonic = { amplitude = 1.0, frequency = 0.4 }"#;
 fn a_very_stiff_support_reproduces_the_rigid_tank() {
     let dir = scratch("rigid");
     // Natural period 2 ms, half-critical damping: the base follows the ground.
-    let k = 5000.0 * (2.0 * PI / 0.002f64).powi(2);
-    let support = format!("mass = 5000.0, stiffness = {k}, damping_ratio = 0.5");
-    let coupled = system_file(dir.path(), &system("iterative", 0.01, 5.0, &support, 3, HARMONIC));
+    let coupled = system_file(dir.path(), &system("iterative", 0.01, 5.0, &support(5000.0, 0.002, 0.5), 3, HARMONIC));
     run_system(&coupled, &RunOptions::default()).unwrap();
     let f_coupled = column(&dir.path().join("out.csv"), "tank.force_net_x");
     // The rigid tank: the ground acceleration straight into a_x.
@@ -124,8 +122,8 @@ fn coupled_frequencies_match_the_two_degree_of_freedom_model() {
 
     let dir = scratch("modes");
     let dt = 0.01;
-    let support = format!("mass = {ms}, stiffness = {k}, damping_ratio = 0.0, u0 = 0.01");
-    let path = system_file(dir.path(), &system("iterative", dt, 30.0, &support, 1, ""));
+    let released = format!("{}, u0 = 0.01", support(ms, t_support, 0.0));
+    let path = system_file(dir.path(), &system("iterative", dt, 30.0, &released, 1, ""));
     run_system(&path, &RunOptions::default()).unwrap();
     let u = column(&dir.path().join("out.csv"), "support.u");
     let measured = [peak(&u, dt, 0.5 * closed[0], 1.5 * closed[0]), peak(&u, dt, 0.7 * closed[1], 1.3 * closed[1])];
@@ -137,16 +135,24 @@ fn coupled_frequencies_match_the_two_degree_of_freedom_model() {
     assert!((closed[0] / omega1_sq.sqrt() - 1.0).abs() > 0.005);
 }
 
+/// The support FMU's parameters: `mass` [kg] on a spring of natural period `period` [s].
+fn support(mass: f64, period: f64, damping_ratio: f64) -> String {
+    let k = mass * (2.0 * PI / period).powi(2);
+    format!("mass = {mass:?}, stiffness = {k}, damping_ratio = {damping_ratio:?}")
+}
+
+/// The system file, in `dir`, of a 500 kg support under ~3.7 t of impulsive liquid: the loop gain
+/// m_imp / m is about 7.
+fn heavy_liquid_system(dir: &std::path::Path, algorithm: &str, step: f64) -> std::path::PathBuf {
+    system_file(dir, &system(algorithm, step, 3.0, &support(500.0, 0.2, 0.02), 3, HARMONIC))
+}
+
 fn heavy_liquid_on_light_support(
     algorithm: &str,
     step: f64,
 ) -> (std::path::PathBuf, Result<slosh::cosim::RunSummary, CosimError>, slosh::cosim::archive::ScratchDir) {
     let dir = scratch("unstable");
-    // 500 kg support under ~3.7 t of impulsive liquid: the loop gain m_imp / m is about 7.
-    let k = 500.0 * (2.0 * PI / 0.2f64).powi(2);
-    let support = format!("mass = 500.0, stiffness = {k}, damping_ratio = 0.02");
-    let path = system_file(dir.path(), &system(algorithm, step, 3.0, &support, 3, HARMONIC));
-    let r = run_system(&path, &RunOptions::default());
+    let r = run_system(&heavy_liquid_system(dir.path(), algorithm, step), &RunOptions::default());
     (dir.path().join("out.csv"), r, dir)
 }
 
@@ -217,10 +223,8 @@ fn explicit_coupling_is_stable_exactly_while_the_support_outweighs_the_impulsive
     let m_imp = total - convective;
     for (factor, stable) in [(0.9, false), (1.1, true)] {
         let ms = factor * m_imp;
-        let k = ms * (2.0 * PI / 0.2f64).powi(2);
         let dir = scratch("limit");
-        let support = format!("mass = {ms}, stiffness = {k}, damping_ratio = 0.02");
-        let path = system_file(dir.path(), &system("jacobi", 0.02, 20.0, &support, 3, HARMONIC));
+        let path = system_file(dir.path(), &system("jacobi", 0.02, 20.0, &support(ms, 0.2, 0.02), 3, HARMONIC));
         let r = run_system(&path, &RunOptions::default());
         println!(
             "m = {factor} m_imp ({ms:.0} kg): {}",
@@ -255,9 +259,7 @@ fn iterative_coupling_of_a_small_difference_converges_to_an_absolute_floor() {
 #[test]
 fn a_stopped_run_whose_plot_fails_too_says_both() {
     let dir = scratch("plot-fails");
-    let k = 500.0 * (2.0 * PI / 0.2f64).powi(2);
-    let support = format!("mass = 500.0, stiffness = {k}, damping_ratio = 0.02");
-    let path = system_file(dir.path(), &system("jacobi", 0.02, 3.0, &support, 3, HARMONIC));
+    let path = heavy_liquid_system(dir.path(), "jacobi", 0.02);
     let options = RunOptions { plot: Some(dir.path().to_path_buf()), ..RunOptions::default() };
     let e = run_system(&path, &options).unwrap_err().to_string();
     assert!(e.contains("diverges") && e.contains("the plot could not be drawn either"), "{e}");
