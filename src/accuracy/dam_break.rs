@@ -110,6 +110,20 @@ pub fn rms_relative<'a>(z: &[(f64, f64)], reference: impl IntoIterator<Item = &'
     sum.map_or(f64::NAN, |s| (s / n as f64).sqrt())
 }
 
+/// The delay ΔT (dimensionless, to 10⁻³, within −0.5 … 1) by which the run `z` read late,
+/// Z(T − ΔT), best matches `reference` in RMS relative error, with that error and the worst point's:
+/// how much of a lag behind an experiment a late start (a gate not lifted at once) can explain.
+pub fn clock_shift(z: &[(f64, f64)], reference: &[(f64, f64)]) -> (f64, f64, f64) {
+    let read_late = |shift: f64| -> Vec<(f64, f64)> { reference.iter().map(|&(t, zr)| (t - shift, zr)).collect() };
+    let rms = |shift: f64| rms_relative(z, &read_late(shift));
+    let shift = (-500..=1000).map(|k| k as f64 * 1e-3).min_by(|a, b| rms(*a).total_cmp(&rms(*b))).unwrap_or(0.0);
+    let worst = read_late(shift)
+        .iter()
+        .map(|&(t, zr)| front_at(z, t).map_or(f64::NAN, |zs| (zs / zr - 1.0).abs()))
+        .fold(0.0, f64::max);
+    (shift, rms(shift), worst)
+}
+
 /// The front Z of the run `z` at T, linearly interpolated; None beyond its last T.
 pub fn front_at(z: &[(f64, f64)], t: f64) -> Option<f64> {
     let k = z.iter().position(|&(tk, _)| tk >= t)?;
@@ -131,5 +145,17 @@ mod tests {
         // 1.5 against 1.0 is +50 %, 2.5 against 5.0 is −50 %.
         assert!((rms_relative(&z, &[(0.5, 1.0), (1.5, 5.0)]) - 0.5).abs() < 1e-15);
         assert!(rms_relative(&z, &[(0.5, 1.5), (2.5, 3.0)]).is_nan());
+    }
+
+    /// A reference that is the run read 0.25 later gives back that delay, with no error left.
+    #[test]
+    fn clock_shift_finds_a_late_start() {
+        let z: Vec<(f64, f64)> = (0..400).map(|k| k as f64 * 0.01).map(|t| (t, 1.0 + 0.3 * t * t)).collect();
+        let late: Vec<(f64, f64)> =
+            [0.8, 1.5, 2.2, 3.0].iter().map(|&t| (t, 1.0 + 0.3 * (t - 0.25) * (t - 0.25))).collect();
+        let (shift, rms, worst) = clock_shift(&z, &late);
+        assert!((shift - 0.25).abs() < 1e-9, "{shift}");
+        assert!(rms < 1e-3 && worst < 2e-3, "{rms} {worst}");
+        assert!(rms_relative(&z, &late) > 0.1);
     }
 }
