@@ -223,6 +223,10 @@ fn by_blocks<T: Send>(
     (rates, results)
 }
 
+/// The most pairs per point a kept list reserves room for: 85 at delta's largest h = 3Δx (R = 6Δx),
+/// half as many again for disorder included; NaN reserves this many too.
+const MAX_RESERVED_PAIRS: f64 = 256.0;
+
 /// The pair loop over all points in cell order, rates in cell order; MOMENTUM_ONLY: without the
 /// density rates, the pairs kept for [`continuity_over`].
 fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
@@ -238,8 +242,14 @@ fn pair_loop<K: SmoothingKernel, const MOMENTUM_ONLY: bool>(
     let artificial = d.artificial_viscosity > 0.0;
     let kernel_sum = MOMENTUM_ONLY && c.kernel_sum;
     // Room for the pairs of a packed lattice, each once: π R² / (2 V) per point (14 at h = 1.5Δx,
-    // 25 at 2Δx), half as many again for disorder, so the kept lists do not regrow.
-    let per_point = nb.packed.first().map_or(0.0, |q| 1.5 * std::f64::consts::PI * r2max / (2.0 * q.volume()));
+    // 25 at 2Δx), half as many again for disorder, so the kept lists do not regrow. At most
+    // MAX_RESERVED_PAIRS: a volume that is no lattice's (a ghost's density overflowed under an
+    // absurd a_x) asked for 10¹⁷ bytes and aborted the process; the step fails on its values instead.
+    let per_point = nb
+        .packed
+        .first()
+        .map_or(0.0, |q| 1.5 * std::f64::consts::PI * r2max / (2.0 * q.volume()))
+        .min(MAX_RESERVED_PAIRS);
     let (rates, swept) = by_blocks(team, nb, |_, points, sums| {
         let first = points.start;
         let mut kept = PairBlock::default();

@@ -119,3 +119,22 @@ fn a_solver_failure_is_a_discard_at_the_last_good_state() {
     assert_eq!(fmu.do_step(last, h), ERROR, "no step after a failed one");
     assert_eq!(fmu.call0("fmi2Reset"), OK);
 }
+
+/// An absurd but finite base acceleration under the delta scheme fails the step with fmi2Discard
+/// like any blow-up (review: a_x = 1e100 aborted the host process on a 8·10¹⁷-byte allocation for
+/// the kept pair list, sized from a ghost's overflowed density; a_x = 1e300 panicked on a capacity
+/// overflow, fmi2Error).
+#[test]
+fn an_absurd_acceleration_under_delta_is_a_discard_not_an_abort() {
+    let lib = load();
+    for a in [1e100, 1e300, -1e200] {
+        let fmu = Instance::new(&lib);
+        fmu.initialise(&[(vr::FILL_HEIGHT, 1.5)], &[(vr::METHOD, item(&Method::Delta)), (vr::SPH_NX, 12)]);
+        assert_eq!(fmu.set_real(&[vr::A_X], &[a]), OK);
+        assert_eq!(fmu.do_step(0.0, H), DISCARD, "a_x = {a}: {:?}", fmu.log());
+        let message = fmu.last_message();
+        assert!(message.contains("last good state at t = 0 s") && !message.contains("panic"), "{message}");
+        assert_eq!(fmu.real_status(2), (OK, 0.0), "fmi2LastSuccessfulTime");
+        assert!(fmu.outputs().iter().all(|v| v.is_finite()), "the outputs of the start");
+    }
+}
