@@ -242,7 +242,8 @@ const INTERFACE: &str = r#"
 <ul>
 <li>Each fmi2DoStep lands exactly on currentCommunicationPoint + communicationStepSize, sub-stepping inside;
 variable step sizes are allowed. currentCommunicationPoint must be the instance's time (up to rounding,
-10<sup>-9</sup> relative) and the step size finite and &gt; 0, else fmi2Error.</li>
+10<sup>-9</sup> relative) and the step size finite and &gt; 0, else fmi2Error. So is a step that would end after the
+stopTime given to fmi2SetupExperiment (as FMI 2.0 requires), up to the same rounding.</li>
 <li>Inputs are held constant over a step at the value set at its start, unless the master gives a first
 derivative with fmi2SetRealInputDerivatives (order 1, <code>canInterpolateInputs</code>): the input is then the
 ramp u(t) + u'(t)&middot;(&tau; &minus; t). Derivatives apply to the step that follows them only.</li>

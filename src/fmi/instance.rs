@@ -229,7 +229,7 @@ impl<M: FmuModel> Instance<M> {
         if let Some(tol) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
             return Err(Failure::error(format!("tolerance = {tol}: must be a finite number > 0")));
         }
-        self.state.experiment = Experiment { start_time: start, tolerance };
+        self.state.experiment = Experiment { start_time: start, tolerance, stop_time: stop };
         self.state.time = start;
         Ok(())
     }
@@ -373,6 +373,16 @@ impl<M: FmuModel> Instance<M> {
         if !t.is_finite() || (t - now).abs() > TIME_TOLERANCE * now.abs().max(1.0) {
             return Err(Failure::error(format!(
                 "currentCommunicationPoint = {t} s, but the instance is at t = {now} s: steps must follow each other"
+            )));
+        }
+        // FMI 2.0 §2.1.6: past a defined stopTime the FMU has to return fmi2Error (up to the
+        // rounding of a master's last communication point).
+        if let Some(stop) = self.state.experiment.stop_time
+            && t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0)
+        {
+            return Err(Failure::error(format!(
+                "the step from t = {t} s by {h} s ends at {} s, after stopTime = {stop} s of fmi2SetupExperiment",
+                t + h
             )));
         }
         self.ensure_model()?;
@@ -646,6 +656,34 @@ mod tests {
         i.do_step(0.1 + 1e-15, 0.1).unwrap();
         let e = i.do_step(0.2 + 1e-6, 0.1).unwrap_err();
         assert!(e.message.contains("steps must follow each other"), "{}", e.message);
+    }
+
+    /// FMI 2.0 §2.1.6: with stopTime defined, a step that would end after it is fmi2Error (reviewer:
+    /// the stop time was not kept, and steps past it returned fmi2OK); a last point that overshoots it
+    /// by rounding is not, and a state serialised before the stop time was kept reads back.
+    #[test]
+    fn no_step_ends_after_a_defined_stop_time() {
+        let mut i = instance::<Integrator>();
+        i.setup_experiment(0.0, Some(0.3), None).unwrap();
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        let mut t = 0.0;
+        for _ in 0..3 {
+            i.do_step(t, 0.1).unwrap();
+            t += 0.1;
+        }
+        assert!(t > 0.3, "the accumulated points overshoot 0.3 by rounding: {t}");
+        let e = i.do_step(t, 0.1).unwrap_err();
+        assert_eq!(e.status, ERROR);
+        assert!(e.message.contains("ends at 0.4") && e.message.contains("after stopTime = 0.3 s"), "{}", e.message);
+        // Without a stop time, steps go on.
+        let mut i = running();
+        i.do_step(0.0, 2.0).unwrap();
+        let mut json: serde_json::Value =
+            serde_json::from_slice(&i.serialize_state(&i.get_state().unwrap()).unwrap()).unwrap();
+        json["state"]["experiment"].as_object_mut().unwrap().remove("stop_time");
+        let old = i.deserialize_state(&serde_json::to_vec(&json).unwrap()).unwrap();
+        assert_eq!(old.experiment.stop_time, None);
     }
 
     const NO_CALLBACKS: super::super::logger::CallbackFunctions = super::super::logger::CallbackFunctions {

@@ -65,6 +65,10 @@ pub struct Experiment {
     pub start_time: f64,
     /// The master's relative tolerance, if it defined one.
     pub tolerance: Option<f64>,
+    /// The stop time [s], if the master defined one: no step may end after it (FMI 2.0 §2.1.6).
+    /// Absent in states serialised before it was kept.
+    #[serde(default)]
+    pub stop_time: Option<f64>,
 }
 
 /// A model packaged as an FMI 2.0 co-simulation FMU with [`crate::export_fmu!`].

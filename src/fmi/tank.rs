@@ -629,7 +629,11 @@ mod tests {
         set(&t, &mut v, "method", Value::Integer(item(&Method::Auto)));
         set(&t, &mut v, "auto.expected_amplitude", Value::Real(0.02));
         let fmu = |v: &[Value], tolerance| {
-            TankFmu::initialize(Values { table: &t, slots: v }, Experiment { start_time: 0.0, tolerance }).unwrap()
+            TankFmu::initialize(
+                Values { table: &t, slots: v },
+                Experiment { start_time: 0.0, tolerance, stop_time: None },
+            )
+            .unwrap()
         };
         let model = |v: &[Value], tolerance| fmu(v, tolerance).model;
         // The SPH model's resolution and h/Δx, as `auto` chose them (see `auto::DELTA_CANDIDATES`).
