@@ -172,6 +172,11 @@ pub(crate) fn sample(a_x: Acceleration<'_>, t: f64, time: f64) -> Result<f64, So
 /// master's doStep cannot be interrupted).
 pub const MAX_ADVANCE: f64 = 86_400.0;
 
+/// The shortest internal step [s] a model takes: below it the run is a time-step collapse, for the SPH
+/// model's adaptive step and the linear model's sub-step alike (a period of 10⁻¹¹ s is no sloshing
+/// mode, and stepping through it would keep an FMI master's doStep busy for ever).
+pub const MIN_STEP: f64 = 1e-12;
+
 /// The span [s] from a model's time `time` to `t_end` [s]: finite, not backwards, at most
 /// [`MAX_ADVANCE`]; else the failure at `time`.
 pub(crate) fn span(time: f64, t_end: f64) -> Result<f64, SolverError> {

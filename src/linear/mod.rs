@@ -17,7 +17,7 @@ mod pressure;
 
 use crate::error::{FailureCause, SolverError};
 use crate::loads::wall_loads;
-use crate::model::{Acceleration, Outputs, TankModel, sample, span};
+use crate::model::{Acceleration, MIN_STEP, Outputs, TankModel, sample, span};
 use crate::scene::Scene;
 use modes::Mode;
 use oscillator::Propagator;
@@ -170,7 +170,13 @@ impl TankModel for LinearModel {
             self.a_x = sample(a_x, t_end, self.time)?;
             return Ok(());
         }
-        let steps = (span / self.max_substep()).ceil().max(1.0);
+        // Parameters the scene accepts can give periods no sub-step resolves (gravity 10³⁰⁰ m/s²:
+        // some 10¹⁴⁸ sub-steps to a hundredth of a second): fail at once, as a collapsed SPH step does.
+        let substep = self.max_substep();
+        if substep.is_nan() || substep <= MIN_STEP {
+            return Err(self.fail(FailureCause::TimeStepCollapse(substep)));
+        }
+        let steps = (span / substep).ceil().max(1.0);
         let h = span / steps;
         let (zeta, g) = (self.scene.linear.damping_ratio, self.scene.gravity);
         let propagators: Vec<Propagator> = self.modes.iter().map(|m| Propagator::new(m.omega, zeta, h)).collect();
