@@ -1,6 +1,6 @@
 //! The `slosh` command line: argument parsing and exit codes. Each subcommand lives in its own file.
 //!
-//! Exit codes: 0 success; 1 bad input (arguments, scene, record, files); 2 the solver failed — the
+//! Exit codes: 0 success (also when the reader of a results pipe closed it early); 1 bad input (arguments, scene, record, files); 2 the solver failed — the
 //! results up to the last good state are written before exiting; 3 a sweep ran but some of its
 //! cases failed (their record, solver or files) — each is reported on stderr, and the summary and
 //! the other cases' files are written.
@@ -50,10 +50,17 @@ enum Failure {
     /// A sweep ran to its end, but these of its cases failed; the summary lists them with their errors.
     #[error("{failed} of {total} cases failed; the summary {summary} lists them", summary = .summary.display())]
     Cases { failed: usize, total: usize, summary: std::path::PathBuf },
+    /// The reader of a pipe the results went to closed it (`--out /dev/stdout | head`): what it read
+    /// is what it asked for, so the command ends quietly, as a shell pipeline expects.
+    #[error("the reader closed the pipe of {0}")]
+    ClosedPipe(std::path::PathBuf),
 }
 
 impl From<slosh::output::WriteError> for Failure {
     fn from(e: slosh::output::WriteError) -> Failure {
+        if e.source.kind() == std::io::ErrorKind::BrokenPipe {
+            return Failure::ClosedPipe(e.path);
+        }
         Failure::Input(slosh::Error::Io(e.to_string()))
     }
 }
@@ -64,6 +71,7 @@ impl Failure {
             Failure::Input(_) => ExitCode::from(1),
             Failure::Solver(_) => ExitCode::from(2),
             Failure::Cases { .. } => ExitCode::from(3),
+            Failure::ClosedPipe(_) => ExitCode::SUCCESS,
         }
     }
 }
@@ -88,7 +96,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(&args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(Failure::ClosedPipe(_)) => ExitCode::SUCCESS,
         Err(failure) => {
             eprintln!("error: {failure}");
             failure.exit_code()

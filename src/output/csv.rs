@@ -129,7 +129,13 @@ impl ResultsWriter {
 }
 
 fn csv_error(path: &Path, e: ::csv::Error) -> WriteError {
-    WriteError { path: path.to_path_buf(), source: e.into() }
+    // With its I/O error's kind (a closed pipe is not a failure to the command line), which csv's own
+    // conversion to io::Error turns into `Other`.
+    let kind = match e.kind() {
+        ::csv::ErrorKind::Io(io) => io.kind(),
+        _ => std::io::ErrorKind::Other,
+    };
+    WriteError { path: path.to_path_buf(), source: std::io::Error::new(kind, e) }
 }
 
 #[cfg(test)]
