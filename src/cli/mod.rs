@@ -1,7 +1,8 @@
 //! The `slosh` command line: argument parsing and exit codes. Each subcommand lives in its own file.
 //!
-//! Exit codes: 0 success (also when the reader of a results pipe closed it early); 1 bad input (arguments, scene, record, files); 2 the solver failed — the
-//! results up to the last good state are written before exiting; 3 a sweep ran but some of its
+//! Exit codes: 0 success (also when the reader of a results pipe closed it early); 1 bad input
+//! (arguments, scene, record, files); 2 the solver failed — the results up to the last good state
+//! are written before exiting; 3 a sweep ran but some of its
 //! cases failed (their record, solver or files) — each is reported on stderr, and the summary and
 //! the other cases' files are written.
 
