@@ -59,7 +59,7 @@ enum Failure {
 
 impl From<slosh::output::WriteError> for Failure {
     fn from(e: slosh::output::WriteError) -> Failure {
-        if e.source.kind() == std::io::ErrorKind::BrokenPipe {
+        if e.is_closed_pipe() {
             return Failure::ClosedPipe(e.path);
         }
         Failure::Input(slosh::Error::Io(e.to_string()))

@@ -5,7 +5,7 @@
 //! slosh cosim model.fmu --stop T --step H [--start T0] [--input in.csv] [--param name=value …] --out out.csv [--plot p.svg]
 //! ```
 
-use super::{RunOptions, RunSummary, SingleRun, run_fmu, run_system};
+use super::{CosimError, RunOptions, RunSummary, SingleRun, run_fmu, run_system};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -61,37 +61,39 @@ fn is_system_file(target: &std::path::Path) -> bool {
 
 /// Runs `slosh cosim`; prints what was written, or the error (exit code 1).
 pub fn main_cosim(args: CosimArgs) -> ExitCode {
+    let fail = |message: String| {
+        eprintln!("error: {message}");
+        ExitCode::FAILURE
+    };
     let result = if is_system_file(&args.target) {
-        match single_fmu_options(&args) {
-            Some(given) => Err(format!(
+        if let Some(given) = single_fmu_options(&args) {
+            return fail(format!(
                 "{}: {given} apply to running one FMU; a system file sets its own (start, stop, step, \
                  [[fmu]] parameters, [[source]] inputs)",
                 args.target.display()
-            )),
-            None => run_system(
-                &args.target,
-                &RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone() },
-            )
-            .map_err(|e| e.to_string()),
+            ));
         }
+        run_system(
+            &args.target,
+            &RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone() },
+        )
     } else {
-        match (args.stop, args.step, &args.out) {
-            (Some(stop), Some(step), Some(out)) => run_fmu(
-                &SingleRun {
-                    fmu: args.target.clone(),
-                    start: args.start,
-                    stop,
-                    step,
-                    input: args.input.clone(),
-                    parameters: args.params.clone(),
-                    out: out.clone(),
-                    plot: args.plot.clone(),
-                },
-                !args.quiet,
-            )
-            .map_err(|e| e.to_string()),
-            _ => Err(format!("{}: running one FMU needs --stop, --step and --out", args.target.display())),
-        }
+        let (Some(stop), Some(step), Some(out)) = (args.stop, args.step, &args.out) else {
+            return fail(format!("{}: running one FMU needs --stop, --step and --out", args.target.display()));
+        };
+        run_fmu(
+            &SingleRun {
+                fmu: args.target.clone(),
+                start: args.start,
+                stop,
+                step,
+                input: args.input.clone(),
+                parameters: args.params.clone(),
+                out: out.clone(),
+                plot: args.plot.clone(),
+            },
+            !args.quiet,
+        )
     };
     match result {
         Ok(RunSummary { steps, results, plot, iterations }) => {
@@ -108,9 +110,8 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
+        // The reader of a results pipe closed it (`--out /dev/stdout | head`): it has what it asked for.
+        Err(CosimError::Write(e)) if e.is_closed_pipe() => ExitCode::SUCCESS,
+        Err(e) => fail(e.to_string()),
     }
 }

@@ -18,6 +18,12 @@ pub struct WriteError {
 }
 
 impl WriteError {
+    /// Whether the file was a pipe whose reader closed it (`--out /dev/stdout | head`): the reader
+    /// has what it asked for, and a command line ends quietly.
+    pub fn is_closed_pipe(&self) -> bool {
+        self.source.kind() == std::io::ErrorKind::BrokenPipe
+    }
+
     pub(crate) fn at(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
         move |source| WriteError { path: path.to_path_buf(), source }
     }
