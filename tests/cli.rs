@@ -1,5 +1,7 @@
 //! The `slosh` binary end to end: argument errors, exit codes and the files a run writes.
 
+mod common_cosim;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -185,24 +187,35 @@ fn results_to_a_pipe_keep_the_summary_out_of_them() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// A reader that closes the pipe early (`slosh run --out /dev/stdout | head -1`) ends the run
-/// quietly and successfully, as a shell pipeline expects, not with an i/o error.
+/// A reader that closes the results pipe early (`… --out /dev/stdout | head -1`) ends `slosh run`
+/// and `slosh cosim` quietly and successfully, as a shell pipeline expects, not with an i/o error.
 #[test]
-fn a_reader_that_closes_the_pipe_ends_the_run_quietly() {
+fn a_reader_that_closes_the_results_pipe_ends_the_command_quietly() {
     use std::io::BufRead;
     let dir = workdir("closed-pipe");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args(["run", "--method", "linear", "--harmonic", "1:1", "--duration", "100", "--out", "/dev/stdout"])
-        .current_dir(&dir)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut first = String::new();
-    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    assert!(first.starts_with("time [s],"), "{first}");
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success() && !stderr(&out).contains("error"), "{:?}: {}", out.status, stderr(&out));
+    let support = common_cosim::fmus().support.to_str().unwrap().to_string();
+    for args in [
+        vec!["run", "--method", "linear", "--harmonic", "1:1", "--duration", "100", "--out", "/dev/stdout"],
+        vec!["cosim", &support, "--stop", "1000", "--step", "0.01", "--quiet", "--out", "/dev/stdout"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_slosh"))
+            .args(&args)
+            .current_dir(&dir)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+        assert!(first.starts_with("time [s],"), "{args:?}: {first}");
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success() && !stderr(&out).contains("error"),
+            "{args:?}: {:?}: {}",
+            out.status,
+            stderr(&out)
+        );
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -85,24 +85,3 @@ fn an_fmu_warning_reaches_stderr() {
     assert!(said.contains("[logStatusWarning] fmi2ExitInitializationMode") && said.contains("nx = 120"), "{said}");
     assert_eq!(read_csv(&out).1.len(), 3, "the run went on: t = 0, 0.01, 0.02");
 }
-
-/// A reader that closes the results pipe early (`slosh cosim … --out /dev/stdout | head -1`) ends
-/// the run quietly and successfully, as `slosh run` does, not with an i/o error.
-#[test]
-fn a_reader_that_closes_the_results_pipe_ends_the_run_quietly() {
-    use std::io::BufRead;
-    let support = fmus().support.to_str().unwrap().to_string();
-    let args = ["cosim", &support, "--stop", "1000", "--step", "0.01", "--quiet", "--out", "/dev/stdout"];
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_slosh"))
-        .args(args)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut first = String::new();
-    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    assert!(first.starts_with("time [s],"), "{first}");
-    let out = child.wait_with_output().unwrap();
-    let said = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !said.contains("error"), "{:?}: {said}", out.status);
-}
