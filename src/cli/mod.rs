@@ -97,9 +97,11 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(&args),
     };
     match result {
-        Ok(()) | Err(Failure::ClosedPipe(_)) => ExitCode::SUCCESS,
+        Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
-            eprintln!("error: {failure}");
+            if !matches!(failure, Failure::ClosedPipe(_)) {
+                eprintln!("error: {failure}");
+            }
             failure.exit_code()
         }
     }
