@@ -10,7 +10,7 @@
 
 use slosh::accuracy::Config;
 use slosh::accuracy::dam_break::{
-    KOSHIZUKA_OKA, KOSHIZUKA_OKA_MPS, MARTIN_MOYCE, WIDTH, clock_shift, front, rms_relative,
+    KOSHIZUKA_OKA, KOSHIZUKA_OKA_MPS, MARTIN_MOYCE, T_END, WIDTH, clock_shift, front, rms_relative,
 };
 use slosh::scene::{Method, TimeStepPolicy};
 
@@ -23,8 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let nx: usize = args.next().map_or(Ok(360), |a| a.parse())?;
     let mut config = Config::sph(Method::Delta, nx, TimeStepPolicy::Adaptive);
     config.cfl = args.next().map_or(Ok(1.5), |a| a.parse())?;
-    let t_end = MARTIN_MOYCE[MARTIN_MOYCE.len() - 1].0 + 0.1;
-    let (z, _) = front(config, t_end)?;
+    let (z, _) = front(config, T_END)?;
     let g = slosh::Scene::default().gravity;
     println!("delta, nx = {nx}, CFL {}: the column a = {WIDTH} m resolved by {} particles", config.cfl, nx / 6);
     println!("{:<28} {:>9} {:>9} {:>9} {:>10} {:>10}", "reference", "RMS", "best ΔT", "[ms]", "RMS then", "worst then");

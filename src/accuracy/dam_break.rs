@@ -69,6 +69,9 @@ pub const KOSHIZUKA_OKA: [(f64, f64); 8] = [
     (3.096, 3.624),
 ];
 
+/// The span of T the cases run: to just past the last Martin & Moyce point.
+pub const T_END: f64 = MARTIN_MOYCE[MARTIN_MOYCE.len() - 1].0 + 0.1;
+
 /// The surge front Z(T) of a run of `config` (an SPH method) over 0 ≤ T ≤ `t_end` (dimensionless),
 /// sampled every 0.01 s, with the timed run.
 pub fn front(config: Config, t_end: f64) -> Result<(Vec<(f64, f64)>, super::Timed), crate::Error> {
@@ -93,8 +96,7 @@ pub fn measure(config: Config) -> Result<Measurement, crate::Error> {
         Case {
             name: "dam break".into(), error: "RMS Z/Z_MPS − 1".into(), second: "RMS Z/Z_experiments − 1".into()
         };
-    let t_end = MARTIN_MOYCE[MARTIN_MOYCE.len() - 1].0 + 0.1;
-    let (z, run) = front(config, t_end)?;
+    let (z, run) = front(config, T_END)?;
     let experiments = MARTIN_MOYCE.iter().chain(&KOSHIZUKA_OKA);
     Ok(Measurement::new(&case, config, (rms_relative(&z, &KOSHIZUKA_OKA_MPS), rms_relative(&z, experiments)), &run))
 }
@@ -102,12 +104,12 @@ pub fn measure(config: Config) -> Result<Measurement, crate::Error> {
 /// RMS of the simulated Z at each reference point's T ([`front_at`]) relative to the reference's
 /// Z: √(mean (Z/Z_ref − 1)²); NaN when the run does not reach the largest reference T.
 pub fn rms_relative<'a>(z: &[(f64, f64)], reference: impl IntoIterator<Item = &'a (f64, f64)>) -> f64 {
-    let (mut sum, mut n) = (Some(0.0), 0);
-    for &(t, zr) in reference {
-        sum = sum.zip(front_at(z, t)).map(|(s, zs)| s + (zs / zr - 1.0).powi(2));
-        n += 1;
-    }
-    sum.map_or(f64::NAN, |s| (s / n as f64).sqrt())
+    relative_errors(z, reference).map_or(f64::NAN, |e| (e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64).sqrt())
+}
+
+/// Z/Z_ref − 1 at each reference point; None when the run does not reach one of their T.
+fn relative_errors<'a>(z: &[(f64, f64)], reference: impl IntoIterator<Item = &'a (f64, f64)>) -> Option<Vec<f64>> {
+    reference.into_iter().map(|&(t, zr)| front_at(z, t).map(|zs| zs / zr - 1.0)).collect()
 }
 
 /// The delay ΔT (dimensionless, to 10⁻³, within −0.5 … 1) by which the run `z` read late,
@@ -115,13 +117,14 @@ pub fn rms_relative<'a>(z: &[(f64, f64)], reference: impl IntoIterator<Item = &'
 /// how much of a lag behind an experiment a late start (a gate not lifted at once) can explain.
 pub fn clock_shift(z: &[(f64, f64)], reference: &[(f64, f64)]) -> (f64, f64, f64) {
     let read_late = |shift: f64| -> Vec<(f64, f64)> { reference.iter().map(|&(t, zr)| (t - shift, zr)).collect() };
-    let rms = |shift: f64| rms_relative(z, &read_late(shift));
-    let shift = (-500..=1000).map(|k| k as f64 * 1e-3).min_by(|a, b| rms(*a).total_cmp(&rms(*b))).unwrap_or(0.0);
-    let worst = read_late(shift)
-        .iter()
-        .map(|&(t, zr)| front_at(z, t).map_or(f64::NAN, |zs| (zs / zr - 1.0).abs()))
-        .fold(0.0, f64::max);
-    (shift, rms(shift), worst)
+    let (shift, rms) = (-500..=1000)
+        .map(|k| k as f64 * 1e-3)
+        .map(|shift| (shift, rms_relative(z, &read_late(shift))))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0.0, f64::NAN));
+    let worst =
+        relative_errors(z, &read_late(shift)).map_or(f64::NAN, |e| e.iter().fold(0.0, |w: f64, e| w.max(e.abs())));
+    (shift, rms, worst)
 }
 
 /// The front Z of the run `z` at T, linearly interpolated; None beyond its last T.
