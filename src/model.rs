@@ -175,7 +175,12 @@ pub const MAX_ADVANCE: f64 = 86_400.0;
 /// The shortest internal step [s] a model takes: below it the run is a time-step collapse, for the SPH
 /// model's adaptive step and the linear model's sub-step alike (a period of 10⁻¹¹ s is no sloshing
 /// mode, and stepping through it would keep an FMI master's doStep busy for ever).
-pub const MIN_STEP: f64 = 1e-12;
+const MIN_STEP: f64 = 1e-12;
+
+/// A model's internal step [s], unless it is NaN or at most [`MIN_STEP`]: then the time-step collapse.
+pub(crate) fn step_or_collapse(step: f64) -> Result<f64, FailureCause> {
+    if step.is_nan() || step <= MIN_STEP { Err(FailureCause::TimeStepCollapse(step)) } else { Ok(step) }
+}
 
 /// The span [s] from a model's time `time` to `t_end` [s]: finite, not backwards, at most
 /// [`MAX_ADVANCE`]; else the failure at `time`.

@@ -17,7 +17,7 @@ mod pressure;
 
 use crate::error::{FailureCause, SolverError};
 use crate::loads::wall_loads;
-use crate::model::{Acceleration, MIN_STEP, Outputs, TankModel, sample, span};
+use crate::model::{Acceleration, Outputs, TankModel, sample, span, step_or_collapse};
 use crate::scene::Scene;
 use modes::Mode;
 use oscillator::Propagator;
@@ -172,10 +172,7 @@ impl TankModel for LinearModel {
         }
         // Parameters the scene accepts can give periods no sub-step resolves (gravity 10³⁰⁰ m/s²:
         // some 10¹⁴⁸ sub-steps to a hundredth of a second): fail at once, as a collapsed SPH step does.
-        let substep = self.max_substep();
-        if substep.is_nan() || substep <= MIN_STEP {
-            return Err(self.fail(FailureCause::TimeStepCollapse(substep)));
-        }
+        let substep = step_or_collapse(self.max_substep()).map_err(|cause| self.fail(cause))?;
         let steps = (span / substep).ceil().max(1.0);
         let h = span / steps;
         let (zeta, g) = (self.scene.linear.damping_ratio, self.scene.gravity);

@@ -26,7 +26,7 @@ mod walls;
 
 use crate::error::{FailureCause, SolverError};
 use crate::loads::{Wall, wall_loads};
-use crate::model::{Acceleration, MIN_STEP, Outputs, TankModel, sample, span};
+use crate::model::{Acceleration, Outputs, TankModel, sample, span, step_or_collapse};
 use crate::scene::{GhostPressure, Integrator, Method, Scene, StepRule};
 use cell_list::CellList;
 use eos::{Hydrostatic, Tait};
@@ -300,10 +300,7 @@ impl SphModel {
         let terms =
             if self.scheme == Scheme::Delta(Integrator::SymplecticEuler) { Terms::Momentum } else { Terms::All };
         let (rates, pairs, kept) = self.rates(team, &self.particles, a_now, terms);
-        let mut dt = self.time_step(&rates);
-        if dt.is_nan() || dt <= MIN_STEP {
-            return Err(fail(FailureCause::TimeStepCollapse(dt)));
-        }
+        let mut dt = step_or_collapse(self.time_step(&rates)).map_err(fail)?;
         if dt >= remaining - 1e-6 * dt {
             dt = remaining;
         } else if matches!(self.scene.step_rule(), StepRule::Adaptive { .. }) {
