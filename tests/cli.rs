@@ -196,7 +196,8 @@ fn a_reader_that_closes_the_results_pipe_ends_the_command_quietly() {
             .unwrap();
         let mut first = String::new();
         std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-        assert!(first.starts_with("time [s],"), "{args:?}: {first}");
+        // slosh run writes units in its header, the master the plain names.
+        assert!(first.starts_with("time [s],") || first.starts_with("\"time\","), "{args:?}: {first}");
         let out = child.wait_with_output().unwrap();
         assert!(
             out.status.success() && !stderr(&out).contains("error"),

@@ -269,3 +269,27 @@ fn a_stopped_run_whose_plot_fails_too_says_both() {
     let e = run_system(&path, &options).unwrap_err().to_string();
     assert!(e.contains("diverges") && e.contains("the plot could not be drawn either"), "{e}");
 }
+
+/// A system's results name each column `instance.variable`, in quotes, without units (what pandas or
+/// the FMI cross-check tools look a column up by); `output.header = "units"` adds them, and
+/// `--header` (RunOptions::header) overrides the file.
+#[test]
+fn the_results_header_names_the_variables_unless_units_are_asked_for() {
+    use slosh::output::csv::Header;
+    let dir = scratch("header");
+    let body = |header: &str| {
+        format!(
+            "stop = 0.02\nstep = 0.01\n[[fmu]]\nname = \"support\"\npath = \"{{support}}\"\n[output]\nvariables = [\"support.u\", \"support.a_tank\"]\nfile = \"out.csv\"\n{header}"
+        )
+    };
+    let first = |options: &RunOptions, header: &str| {
+        run_system(&system_file(dir.path(), &body(header)), options).unwrap();
+        std::fs::read_to_string(dir.path().join("out.csv")).unwrap().lines().next().unwrap().to_string()
+    };
+    let plain = r#""time","support.u","support.a_tank""#;
+    let units = "time [s],support.u [m],support.a_tank [m/s2]";
+    assert_eq!(first(&RunOptions::default(), ""), plain);
+    assert_eq!(first(&RunOptions::default(), "header = \"units\"\n"), units);
+    let names = RunOptions { header: Some(Header::Names), ..RunOptions::default() };
+    assert_eq!(first(&names, "header = \"units\"\n"), plain);
+}

@@ -19,6 +19,7 @@ fn options(dir: &std::path::Path, input: &str, parameters: &[&str]) -> SingleRun
         parameters: parameters.iter().map(|s| s.to_string()).collect(),
         out: dir.join("out.csv"),
         plot: None,
+        header: None,
     }
 }
 
@@ -46,6 +47,22 @@ fn inputs_from_csv_are_interpolated_and_every_output_is_written() {
     // The FMU rebuilds the ramp end as u(t) + slope·h: equal up to rounding.
     assert!(worst < 1e-12, "{worst}");
     assert!(rows.iter().map(|r| r[2].abs()).fold(0.0, f64::max) > 1e-3);
+}
+
+/// The header holds the variable names alone, in quotes, as the FMI cross-check rules and fmpy write
+/// them, so that tools find the columns by name; `--header units` (`header: Some(Units)`) adds the
+/// units the FMU declares. (The header carried the units only: `time [s],a_tank [m/s2],…`.)
+#[test]
+fn the_header_names_the_variables_and_units_are_asked_for() {
+    let dir = scratch("header");
+    let o = options(dir.path(), "time,a_g\n0,0\n", &[]);
+    run_fmu(&o, false).unwrap();
+    let text = std::fs::read_to_string(&o.out).unwrap();
+    assert_eq!(text.lines().next().unwrap(), r#""time","a_tank","u","v","base_shear""#);
+    let o = SingleRun { header: Some(slosh::output::csv::Header::Units), ..o };
+    run_fmu(&o, false).unwrap();
+    let text = std::fs::read_to_string(&o.out).unwrap();
+    assert_eq!(text.lines().next().unwrap(), "time [s],a_tank [m/s2],u [m],v [m/s],base_shear [N]");
 }
 
 #[test]

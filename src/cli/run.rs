@@ -6,7 +6,7 @@ use slosh::Error;
 use slosh::bounds::number;
 use slosh::excitation::Excitation;
 use slosh::model::{Model, Outputs};
-use slosh::output::csv::{Naming, ResultsWriter, print_summary, tank_channels};
+use slosh::output::csv::{Header, Naming, ResultsWriter, print_summary, tank_channels};
 use slosh::output::plot::{self, Panel, Series};
 use slosh::output::progress::{Progress, real_time_factor};
 use slosh::output::vtk::VtkSeries;
@@ -355,7 +355,7 @@ fn simulate(args: &RunArgs, plan: &Plan) -> Result<(), Failure> {
         None => None,
     };
     let (out, naming) = &plan.out;
-    let mut csv = ResultsWriter::create_named(out, &tank_channels(scene.probes.len()), *naming)?;
+    let mut csv = ResultsWriter::create_named(out, &tank_channels(scene.probes.len()), *naming, Header::Units)?;
     let mut history = Vec::new();
     // When the linear model's surface first left the tank: past it, linear theory says nothing.
     let mut left_the_tank: Option<(f64, &str)> = None;

@@ -3,9 +3,11 @@
 //! ```text
 //! slosh cosim system.toml [--out results.csv] [--plot results.svg] [--quiet]
 //! slosh cosim model.fmu --stop T --step H [--start T0] [--input in.csv] [--param name=value …] --out out.csv [--plot p.svg]
+//! … [--header names|units]
 //! ```
 
 use super::{CosimError, RunOptions, RunSummary, SingleRun, run_fmu, run_system};
+use crate::output::csv::Header;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -37,6 +39,11 @@ pub struct CosimArgs {
     /// Also plot the recorded variables as SVG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// The results' header: `names`, the variable names alone in quotes ("time","x"), as the FMI
+    /// cross-check rules and fmpy write them; `units`, each with its unit (time [s],x [m]). Default:
+    /// the system file's `output.header`, else names.
+    #[arg(long, value_enum)]
+    pub header: Option<Header>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -79,7 +86,12 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
         }
         run_system(
             &args.target,
-            &RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone() },
+            &RunOptions {
+                progress: !args.quiet,
+                results: args.out.clone(),
+                plot: args.plot.clone(),
+                header: args.header,
+            },
         )
     } else {
         let (Some(stop), Some(step), Some(out)) = (args.stop, args.step, &args.out) else {
@@ -95,6 +107,7 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
                 parameters: args.params.clone(),
                 out: out.clone(),
                 plot: args.plot.clone(),
+                header: args.header,
             },
             !args.quiet,
         )

@@ -9,7 +9,7 @@ use super::model_description::BaseType;
 use super::system::{Probe, StartValue, System, SystemError};
 use crate::model::Channel;
 use crate::output::WriteError;
-use crate::output::csv::ResultsWriter;
+use crate::output::csv::{Header, Naming, ResultsWriter};
 use crate::output::plot::{Panel, Series, plot};
 use crate::output::progress::Progress;
 use std::path::{Path, PathBuf};
@@ -70,9 +70,10 @@ impl CosimError {
 pub struct RunOptions {
     /// Draw a progress bar on a terminal.
     pub progress: bool,
-    /// Override the system file's results and plot paths.
+    /// Override the system file's results and plot paths, and its header.
     pub results: Option<PathBuf>,
     pub plot: Option<PathBuf>,
+    pub header: Option<Header>,
 }
 
 /// What a finished run did.
@@ -155,6 +156,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         probes,
         results,
         plot: plot_path,
+        header,
         inputs,
     } = system;
     // The keys are the options' where they replace the file's (and in a run of one FMU).
@@ -198,7 +200,8 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
             description: String::new(),
         })
         .collect();
-    let mut writer = ResultsWriter::create(&results, &channels)?;
+    let header = options.header.unwrap_or(header);
+    let mut writer = ResultsWriter::create_named(&results, &channels, Naming::Replace, header)?;
     let mut history: Vec<Vec<(f64, f64)>> =
         vec![Vec::new(); if plot_path.is_some() { probes.len().min(MAX_PLOT_PANELS) } else { 0 }];
     let mut record = |writer: &mut ResultsWriter, t: f64, values: &[f64]| -> Result<(), WriteError> {

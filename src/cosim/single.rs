@@ -6,6 +6,7 @@ use super::model_description::{BaseType, Causality, ScalarVariable};
 use super::run::{CosimError, RunOptions, RunSummary, run};
 use super::source::CsvTable;
 use super::system::{Algorithm, InstanceSpec, OutputSpec, SourceSpec, System, SystemError, SystemFile, TableSpec};
+use crate::output::csv::Header;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -22,6 +23,8 @@ pub struct SingleRun {
     pub parameters: Vec<String>,
     pub out: PathBuf,
     pub plot: Option<PathBuf>,
+    /// The results' header (the variable names alone unless told).
+    pub header: Option<Header>,
 }
 
 /// `value` as TOML would type it: boolean, integer, float, else a string; for a String variable the
@@ -79,7 +82,7 @@ pub fn run_fmu(options: &SingleRun, progress: bool) -> Result<RunSummary, CosimE
         fmus: vec![InstanceSpec { name: name.into(), path: options.fmu.clone(), parameters, logging: false }],
         connections: Vec::new(),
         sources: Vec::new(),
-        output: OutputSpec { variables: None, file: None, plot: None },
+        output: OutputSpec::default(),
     };
     let here = Path::new("");
     // Inputs: every column of the table must be an input of the FMU.
@@ -129,7 +132,8 @@ pub fn run_fmu(options: &SingleRun, progress: bool) -> Result<RunSummary, CosimE
     for (key, _) in &mut system.inputs {
         *key = option_of(key, name);
     }
-    run(system, &RunOptions { progress, results: Some(options.out.clone()), plot: options.plot.clone() })
+    let (results, plot, header) = (Some(options.out.clone()), options.plot.clone(), options.header);
+    run(system, &RunOptions { progress, results, plot, header })
 }
 
 #[cfg(test)]

@@ -31,6 +31,7 @@
 //! variables = ["support.u", "tank.force_net_x"]   # default: every output of every FMU
 //! file = "coupled.csv"                             # relative to this file
 //! plot = "coupled.svg"                             # optional
+//! header = "names"                                 # "time","support.u",… (default); "units": time [s],support.u [m],…
 //! ```
 //!
 //! Everything is checked before anything runs: unknown keys and names, type mismatches, units that
@@ -44,6 +45,7 @@ use super::model_description::{
 };
 use super::run::{Grid, MAX_STEPS};
 use super::source::{CsvTable, Signal};
+use crate::output::csv::Header;
 use crate::records::Units;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -184,6 +186,8 @@ pub struct OutputSpec {
     pub variables: Option<Vec<String>>,
     pub file: Option<PathBuf>,
     pub plot: Option<PathBuf>,
+    /// The results' header: the variable names alone (the default) or with their units.
+    pub header: Option<Header>,
 }
 
 /// A variable of one instance, by position.
@@ -248,6 +252,7 @@ pub struct System {
     pub probes: Vec<Probe>,
     pub results: PathBuf,
     pub plot: Option<PathBuf>,
+    pub header: Header,
     /// The files the run reads, each with the key that names it (`fmu.tank.path`,
     /// `source[0].record`, the system file): no output may be one of them.
     pub inputs: Vec<(String, PathBuf)>,
@@ -642,6 +647,7 @@ impl System {
             probes,
             results,
             plot: spec.output.plot.map(|p| r.path(&p)),
+            header: spec.output.header.unwrap_or(Header::Names),
             inputs,
         })
     }

@@ -1,4 +1,5 @@
-//! Time-series results as CSV: a header `time [s]`, `name [unit]`, … and one row per output time.
+//! Time-series results as CSV: a header `time [s]`, `name [unit]`, … (or the plain names, quoted,
+//! as the FMI cross-check rules write them: [`Header`]) and one row per output time.
 //!
 //! Values are written with the shortest text that reads back to the same f64 (ryu), so a CSV
 //! compares bitwise with the model's outputs. Rows go to a temporary file of their own beside the
@@ -43,6 +44,18 @@ pub fn column_title(channel: &Channel) -> String {
     format!("{} [{}]", channel.name, channel.unit)
 }
 
+/// How the header row names the columns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Header {
+    /// `time [s],a_x [m/s2]`: each name with its unit (slosh's own readers take both forms).
+    Units,
+    /// `"time","a_x"`: the names alone, each in double quotes, as the FMI cross-check rules and fmpy
+    /// write them, for tools that find columns by variable name (pandas, fmpy, the cross-check
+    /// compare tools).
+    Names,
+}
+
 /// Prints a line of a command's summary about the results at `results`: on stdout, or on stderr
 /// when the results themselves go to a stream (`--out /dev/stdout`), so that the data stay clean.
 pub fn print_summary(results: &Path, line: &str) {
@@ -83,14 +96,25 @@ impl ResultsWriter {
     /// Starts `path` (its directory is created if missing) with the header `time [s]` and one
     /// `name [unit]` per channel; `path` is replaced when the results are complete.
     pub fn create(path: &Path, channels: &[Channel]) -> Result<ResultsWriter, WriteError> {
-        ResultsWriter::create_named(path, channels, Naming::Replace)
+        ResultsWriter::create_named(path, channels, Naming::Replace, Header::Units)
     }
 
-    /// [`ResultsWriter::create`], replacing a file under `path` or not as `naming` says.
-    pub fn create_named(path: &Path, channels: &[Channel], naming: Naming) -> Result<ResultsWriter, WriteError> {
+    /// [`ResultsWriter::create`], replacing a file under `path` or not as `naming` says, with the
+    /// header `header` asks for.
+    pub fn create_named(
+        path: &Path,
+        channels: &[Channel],
+        naming: Naming,
+        header: Header,
+    ) -> Result<ResultsWriter, WriteError> {
         let mut file = AtomicFile::create(path)?;
-        let mut header = ::csv::Writer::from_writer(Vec::new());
-        let titles = std::iter::once("time [s]".to_string()).chain(channels.iter().map(column_title));
+        let time = Channel { name: "time".into(), unit: "s", description: String::new() };
+        let titles = std::iter::once(&time).chain(channels).map(|c| match header {
+            Header::Units => column_title(c),
+            Header::Names => c.name.clone(),
+        });
+        let quote = if header == Header::Names { ::csv::QuoteStyle::Always } else { ::csv::QuoteStyle::Necessary };
+        let mut header = ::csv::WriterBuilder::new().quote_style(quote).from_writer(Vec::new());
         header.write_record(titles).map_err(|e| csv_error(path, e))?;
         file.write_all(&header.into_inner().map_err(|e| csv_error(path, e.into_error().into()))?)?;
         Ok(ResultsWriter {
@@ -383,7 +407,7 @@ mod tests {
         let dir = temp_dir("naming");
         let path = dir.join("r.csv");
         std::fs::write(&path, "mine").unwrap();
-        let w = ResultsWriter::create_named(&path, &[input_channel()], Naming::New).unwrap();
+        let w = ResultsWriter::create_named(&path, &[input_channel()], Naming::New, Header::Units).unwrap();
         assert_eq!(w.finish().unwrap(), dir.join("r-2.csv"));
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "mine");
         std::fs::remove_dir_all(dir).unwrap();

@@ -56,11 +56,13 @@ pub fn system_file(dir: &Path, body: &str) -> PathBuf {
     path
 }
 
-/// A results CSV as (column names without units, rows).
+/// A results CSV as (column names, rows): the header's names in quotes (`"time","u"`), as the master
+/// writes them by default, or with units (`time [s],u [m]`), which are dropped.
 pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
-    let names = lines.next().unwrap().split(',').map(|h| h.split(" [").next().unwrap().to_string()).collect();
+    let names =
+        lines.next().unwrap().split(',').map(|h| h.split(" [").next().unwrap().trim_matches('"').to_string()).collect();
     // A partial file's last line says so: `# partial: …`.
     let rows =
         lines.filter(|l| !l.starts_with('#')).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();

@@ -47,7 +47,7 @@ def failing_master(*args, env=None):
 
 def read_results(path):
     with open(path) as f:
-        names = [h.split(" [")[0] for h in f.readline().strip().split(",")]
+        names = [h.split(" [")[0].strip('"') for h in f.readline().strip().split(",")]
     return names, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
 
 
