@@ -34,7 +34,8 @@ fn inputs_from_csv_are_interpolated_and_every_output_is_written() {
     assert_eq!(names, ["time", "a_tank", "u", "v", "base_shear"]);
     // The library model, stepped with the same piecewise-linear inputs.
     let table = slosh::cosim::source::CsvTable::read(o.input.as_ref().unwrap()).unwrap();
-    let (a_g, force) = (table.signal("a_g").unwrap(), table.signal("F_fluid").unwrap());
+    let linear = slosh::cosim::source::Between::Linear;
+    let (a_g, force) = (table.signal("a_g", linear).unwrap(), table.signal("F_fluid", linear).unwrap());
     let p = SupportParameters { mass: 100.0, stiffness: 4.0e4, damping_ratio: 0.05, u0: 0.0, v0: 0.0 };
     let mut s = Support::new(p, 0.0, 0.0).unwrap();
     let mut worst: f64 = 0.0;
@@ -47,6 +48,40 @@ fn inputs_from_csv_are_interpolated_and_every_output_is_written() {
     // The FMU rebuilds the ramp end as u(t) + slope·h: equal up to rounding.
     assert!(worst < 1e-12, "{worst}");
     assert!(rows.iter().map(|r| r[2].abs()).fold(0.0, f64::max) > 1e-3);
+}
+
+/// An input table in the FMI cross-check format: a time written twice is a jump (the value before
+/// it, then the value after it). The master steps to the jump (the support FMU can vary its step),
+/// ramps up to the value before it and starts the next step from the value after it. (Refused
+/// before: `time 0.5 does not increase`.)
+#[test]
+fn a_repeated_time_in_the_input_is_a_jump_the_master_steps_to() {
+    let dir = scratch("jump");
+    let input = "\"time\",\"a_g\"\n0,0\n0.5,2\n0.5,-1\n2,-1\n";
+    let o = SingleRun { stop: 1.0, step: 0.2, ..options(dir.path(), input, &["mass=100", "stiffness=4.0e4"]) };
+    let summary = run_fmu(&o, false).unwrap();
+    let (_, rows) = read_csv(&o.out);
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times, [0.0, 0.2, 0.4, 0.5, 0.6000000000000001, 0.8, 1.0]);
+    assert_eq!(summary.steps, 6);
+    // The library model over the same points: the ramp 4t up to the jump, then -1 from the state
+    // reached there (the FMU rebuilds a ramp's end as u(t) + slope·h: equal up to rounding).
+    let p = SupportParameters { mass: 100.0, stiffness: 4.0e4, damping_ratio: 0.02, u0: 0.0, v0: 0.0 };
+    let mut s = Support::new(p, 0.0, 0.0).unwrap();
+    for (k, row) in rows.iter().enumerate().skip(1) {
+        let t = row[0];
+        if t <= 0.5 {
+            s.step(t - rows[k - 1][0], 4.0 * t, 0.0);
+        } else {
+            if rows[k - 1][0] == 0.5 {
+                let (u0, v0) = (s.outputs().u, s.outputs().v);
+                s = Support::new(SupportParameters { u0, v0, ..p }, -1.0, 0.0).unwrap();
+            }
+            s.step(t - rows[k - 1][0], -1.0, 0.0);
+        }
+        let u = s.outputs().u;
+        assert!((row[2] - u).abs() <= 1e-12 * u.abs(), "t = {t}: u = {} against {u}", row[2]);
+    }
 }
 
 /// The header holds the variable names alone, in quotes, as the FMI cross-check rules and fmpy write

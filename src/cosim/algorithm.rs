@@ -233,10 +233,11 @@ impl Coupling {
         self.reads[i].iter().position(|&v| v == vr).map(|k| self.values[i][k])
     }
 
-    /// Sets the source-driven inputs to their values at `t` (initialisation).
+    /// Sets the source-driven inputs to their values at `t` (initialisation): before a jump at t,
+    /// which the first step starts from, as fmpy and fmusim initialise.
     pub fn set_sources(&mut self, t: f64) -> Result<(), FmuError> {
         for s in &self.sources {
-            self.instances[s.to.instance].set_real(&[s.to.vr], &[s.signal.at(t)])?;
+            self.instances[s.to.instance].set_real(&[s.to.vr], &[s.signal.before(t)])?;
         }
         Ok(())
     }

@@ -26,8 +26,10 @@ pub struct CosimArgs {
     /// One FMU: start time [s].
     #[arg(long, default_value_t = 0.0)]
     pub start: f64,
-    /// One FMU: CSV of inputs (a `time` column and one column per input variable, interpolated linearly;
-    /// a unit in brackets in a header, `a_x [m/s2]`, must be the variable's).
+    /// One FMU: CSV of inputs in the FMI cross-check format (a `time` column and one column per input
+    /// variable; continuous Real inputs interpolated linearly, a time written twice a jump, other
+    /// inputs held from row to row; a unit in brackets in a header, `a_x [m/s2]`, must be the
+    /// variable's).
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// One FMU: a parameter value `name=value` (repeatable).

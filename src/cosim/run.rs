@@ -1,11 +1,13 @@
 //! Running a checked [`System`]: instantiate and initialise every FMU, step them with the chosen
-//! algorithm on the grid start, start + h, …, stop, and record the outputs (CSV with units, optional
+//! algorithm on the grid start, start + h, …, stop (and to the times between where an input jumps:
+//! [`Steps`]), and record the outputs (CSV with units, optional
 //! SVG plot, progress bar). When an FMU fails or the coupling diverges, the rows up to the last good
 //! communication point are still written and the error says where they are.
 
 use super::algorithm::{Coupling, StepError};
 use super::fmu::FmuError;
 use super::model_description::BaseType;
+use super::source::same_time;
 use super::system::{Probe, StartValue, System, SystemError};
 use crate::model::Channel;
 use crate::output::WriteError;
@@ -120,6 +122,57 @@ impl Grid {
     }
 }
 
+/// The steps of a run: the grid's, each split at the times in between where an input jumps (fmpy and
+/// fmusim step to an input's jump too, when the FMUs can vary their step), as (t, t_end) in order.
+#[derive(Clone, Debug)]
+pub struct Steps {
+    grid: Grid,
+    /// Jump times, in order; those up to `t` are spent.
+    jumps: std::collections::VecDeque<f64>,
+    /// The next grid point's index, and the time reached.
+    k: usize,
+    t: f64,
+}
+
+impl Steps {
+    pub fn new(grid: Grid, jumps: impl IntoIterator<Item = f64>) -> Steps {
+        let mut jumps: Vec<f64> = jumps.into_iter().collect();
+        jumps.sort_by(f64::total_cmp);
+        Steps { grid, jumps: jumps.into(), k: 1, t: grid.start }
+    }
+
+    /// Whether every step has been taken.
+    pub fn done(&self) -> bool {
+        self.k > self.grid.steps
+    }
+}
+
+impl Iterator for Steps {
+    type Item = (f64, f64);
+
+    fn next(&mut self) -> Option<(f64, f64)> {
+        if self.done() {
+            return None;
+        }
+        let point = self.grid.time(self.k);
+        while self.jumps.front().is_some_and(|&j| j <= self.t || same_time(j, self.t)) {
+            self.jumps.pop_front();
+        }
+        let t_end = match self.jumps.front() {
+            Some(&j) if j < point && !same_time(j, point) => {
+                self.jumps.pop_front();
+                j
+            }
+            _ => {
+                self.k += 1;
+                point
+            }
+        };
+        let t = std::mem::replace(&mut self.t, t_end);
+        Some((t, t_end))
+    }
+}
+
 fn set_start(inst: &mut super::fmu::Instance, vr: u32, v: &StartValue) -> Result<(), FmuError> {
     match v {
         StartValue::Real(x) => inst.set_real(&[vr], &[*x]),
@@ -183,6 +236,27 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     for p in probes.iter().filter(|p| p.base == BaseType::Real) {
         extra[p.port.instance].push(p.port.vr);
     }
+    // Inputs that jump between grid points get a communication point there if every FMU can vary its
+    // step; otherwise the jump reaches the FMUs at the next grid point.
+    let jumps: Vec<f64> = sources
+        .iter()
+        .flat_map(|s| s.signal.jumps())
+        .filter(|&j| j > start && j < stop && !same_time(j, start) && !same_time(j, stop))
+        .collect();
+    let rigid = nodes.iter().find(|n| !n.fmu.description.co_simulation.can_handle_variable_communication_step_size);
+    let jumps = match rigid {
+        Some(n) if !jumps.is_empty() => {
+            eprintln!(
+                "warning: an input jumps at t = {} s, and FMU instance `{}` cannot vary its step \
+                 (canHandleVariableCommunicationStepSize = false): jumps between communication points reach \
+                 the FMUs at the next one",
+                crate::bounds::number(jumps[0]),
+                n.name
+            );
+            Vec::new()
+        }
+        _ => jumps,
+    };
     let mut coupling = Coupling::new(instances, connections, sources, extra);
     coupling.set_sources(start).map_err(CosimError::Setup)?;
     for inst in &mut coupling.instances {
@@ -223,8 +297,8 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     }
     let progress = Progress::new(stop - start, options.progress);
     let mut failure = None;
-    for k in 0..grid.steps {
-        let (t, t_end) = (grid.time(k), grid.time(k + 1));
+    let mut steps = Steps::new(grid, jumps);
+    while let Some((t, t_end)) = steps.next() {
         // A step, or the reading of what it recorded, that fails stops the run at t: the rows up to
         // t are finished like those of a complete run, and the FMUs terminated.
         let values = coupling
@@ -238,7 +312,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
             }
         }
         progress.set(t_end - start);
-        if let Some(signal) = crate::interrupt::requested().filter(|_| k + 1 < grid.steps) {
+        if let Some(signal) = crate::interrupt::requested().filter(|_| !steps.done()) {
             failure = Some((t_end, Cut::Interrupted(signal)));
             break;
         }
@@ -286,6 +360,16 @@ mod tests {
 
     fn points(g: Grid) -> Vec<f64> {
         (0..=g.steps).map(|k| g.time(k)).collect()
+    }
+
+    /// Steps end at the grid's points and at the jumps between them; a jump at (or within rounding
+    /// of) a grid point, the start or a jump already reached adds none.
+    #[test]
+    fn steps_stop_at_jumps_between_grid_points() {
+        let steps: Vec<(f64, f64)> = Steps::new(Grid::new(0.0, 1.0, 0.25), [0.6, 0.5 + 1e-13, 0.1, 0.6, 0.0]).collect();
+        assert_eq!(steps, [(0.0, 0.1), (0.1, 0.25), (0.25, 0.5), (0.5, 0.6), (0.6, 0.75), (0.75, 1.0)]);
+        let mut s = Steps::new(Grid::new(0.0, 0.5, 0.25), []);
+        assert_eq!((s.next(), s.done(), s.next(), s.done()), (Some((0.0, 0.25)), false, Some((0.25, 0.5)), true));
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The one-FMU shortcut: run an FMU from `start` to `stop` with inputs from a CSV table (a `time`
-//! column and one column per input variable, linearly interpolated) and parameters given as
+//! column and one column per input variable, read as the FMI cross-check rules say:
+//! [`super::source`]) and parameters given as
 //! `name=value` texts; the results are `time` and every output variable.
 
 use super::model_description::{BaseType, Causality, ScalarVariable};

@@ -44,7 +44,7 @@ use super::model_description::{
     BaseType, Causality, ModelDescription, ScalarVariable, Unit, Variability, VariableType,
 };
 use super::run::{Grid, MAX_STEPS};
-use super::source::{CsvTable, Signal};
+use super::source::{Between, CsvTable, Signal};
 use crate::output::csv::Header;
 use crate::records::Units;
 use serde::Deserialize;
@@ -533,7 +533,7 @@ impl System {
                 inputs.push((format!("{key}.table"), r.path(&t.path)));
                 let column_key = format!("{key}.table.column");
                 let signal = table
-                    .signal(&t.column)
+                    .signal(&t.column, between(tv))
                     .ok_or_else(|| r.err(&column_key, format!("no column `{}` in {}", t.column, t.path.display())))?;
                 if let Some((a, b)) = unit_conflict(table.unit(&t.column).map(|u| unit_in(target, u)), to_unit) {
                     return Err(r.err(
@@ -650,6 +650,16 @@ impl System {
             header: spec.output.header.unwrap_or(Header::Names),
             inputs,
         })
+    }
+}
+
+/// How a table drives `input`: interpolated if it is a continuous Real, else held (the FMI cross-check
+/// rules' input semantics).
+fn between(input: &ScalarVariable) -> Between {
+    if input.kind.base() == BaseType::Real && input.variability == Variability::Continuous {
+        Between::Linear
+    } else {
+        Between::Held
     }
 }
 

@@ -1,0 +1,99 @@
+"""The master (`slosh cosim`) against fmpy, FMU by FMU, on the behaviours the FMI 2.0 standard and the
+FMI cross-check rules describe. Each FMU is built here with pythonfmu (tests/python/models/), run by
+the master's one-FMU shortcut with an input file in the cross-check format, and by fmpy's
+simulate_fmu with the same file (fmpy.util.read_csv); the two results must be bitwise equal.
+
+Input values are chosen so that linear interpolation is exact in binary floating point (segments of
+0.5 s, points on a grid of 0.25 s): any correct reading of the cross-check rules gives the same bits,
+however it writes the interpolation.
+"""
+
+import os
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.util import read_csv
+
+ROOT = Path(__file__).resolve().parents[2]
+MODELS = Path(__file__).resolve().parent / "models"
+CARGO = os.environ.get("CARGO", "cargo")
+
+
+@pytest.fixture(scope="session")
+def build(tmp_path_factory):
+    """build(name) -> path of the FMU built with pythonfmu from models/<name>.py (once per session)."""
+    from pythonfmu.builder import FmuBuilder
+
+    built = {}
+
+    def fmu(name):
+        if name not in built:
+            folder = tmp_path_factory.mktemp(name)
+            built[name] = FmuBuilder.build_FMU(MODELS / f"{name}.py", dest=folder)
+        return built[name]
+
+    return fmu
+
+
+def libpython():
+    name = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
+    path = Path(sysconfig.get_config_var("LIBDIR")) / name
+    if not path.exists():
+        pytest.skip(f"this interpreter has no shared libpython ({path}) for the pythonfmu FMU to use")
+    return str(path)
+
+
+def master(fmu, tmp_path, stop, step, input=None, params=()):
+    """Runs `slosh cosim FMU` and returns (its result as fmpy reads a cross-check CSV, stderr)."""
+    out = tmp_path / "master.csv"
+    args = [str(fmu), "--stop", str(stop), "--step", str(step), "--out", str(out), "--quiet"]
+    if input is not None:
+        args += ["--input", str(input)]
+    for p in params:
+        args += ["--param", p]
+    env = dict(os.environ, LD_PRELOAD=libpython())
+    run = subprocess.run([CARGO, "run", "-q", "--release", "--", "cosim", *args], cwd=ROOT, capture_output=True,
+                         text=True, env=env)
+    assert run.returncode == 0, f"slosh cosim {' '.join(args)} failed:\n{run.stdout}\n{run.stderr}"
+    return read_csv(out), run.stderr
+
+
+def reference(fmu, stop, step, input=None, start_values=None):
+    """fmpy's simulate_fmu on the same grid, with the same input file."""
+    signals = read_csv(input) if input is not None else None
+    return simulate_fmu(str(fmu), stop_time=stop, step_size=step, output_interval=step, input=signals,
+                        start_values=start_values or {})
+
+
+def assert_same(ours, theirs):
+    """Same columns (by name), same rows, bitwise the same values."""
+    assert sorted(ours.dtype.names) == sorted(theirs.dtype.names)
+    assert len(ours) == len(theirs), (ours["time"], theirs["time"])
+    for name in theirs.dtype.names:
+        a, b = ours[name].astype(np.float64), theirs[name].astype(np.float64)
+        assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (name, a, b)
+
+
+def write_input(path, header, rows):
+    path.write_text(",".join(f'"{h}"' for h in header) + "\n" + "".join(",".join(map(repr, r)) + "\n" for r in rows))
+    return path
+
+
+def test_a_repeated_input_time_is_a_jump_and_discrete_inputs_are_held(build, tmp_path):
+    """A continuous input is interpolated, jumps where a time is written twice (0.375 s, between two
+    communication points: both step to it); a discrete one holds each row's value. Refused before:
+    `time 0.375 does not increase`."""
+    fmu = build("feedthrough")
+    rows = [(-0.125, 0.0, 1.0), (0.375, 2.0, 1.0), (0.375, -2.0, 5.0), (0.875, 0.0, 5.0), (1.375, 4.0, 7.0)]
+    given = write_input(tmp_path / "in.csv", ["time", "real_in", "real_discrete_in"], rows)
+    ours, _ = master(fmu, tmp_path, 1.0, 0.25, input=given)
+    theirs = reference(fmu, 1.0, 0.25, input=given)
+    assert list(ours["time"]) == [0.0, 0.25, 0.375, 0.5, 0.75, 1.0]
+    assert list(ours["real_out"]) == [0.5, 0.5, 1.5, -2.0, -1.5, -0.5], "held over each step, set at its start"
+    assert list(ours["real_discrete_out"]) == [1.0, 1.0, 1.0, 5.0, 5.0, 5.0]
+    assert_same(ours, theirs)
