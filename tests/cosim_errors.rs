@@ -308,3 +308,17 @@ fn a_string_variable_is_not_recorded() {
     let e = system_err(&format!("{TWO_FMUS}[output]\nvariables = [\"tank.eta_left\", \"tank.vtk.folder\"]\n"));
     assert!(e.contains("output.variables[1]: `tank.vtk.folder` is a String: a results table holds numbers"), "{e}");
 }
+
+/// A step the tank FMU cannot take (fmi2Discard at its last good state) is a failure of the run,
+/// not its end: the FMU does not say it ended the simulation (fmi2Terminated is false), so the master
+/// stops with the FMU's reason and keeps the rows as partial. (The FMU said fmi2Terminated = true
+/// after a failed step, which a master that honours it, fmpy or `slosh cosim`, ends normally on.)
+#[test]
+fn a_failed_tank_step_stops_the_run_as_a_failure() {
+    let dir = scratch("failed-step");
+    let body = "stop = 0.1\nstep = 0.01\n[[fmu]]\nname = \"tank\"\npath = \"{tank}\"\nparameters = { method = \"linear\", \"tank.length\" = 1e-300 }\n[output]\nfile = \"o.csv\"\n";
+    let path = system_file(dir.path(), body);
+    let e = run_system(&path, &RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("stopped at t = 0 s") && e.contains("fmi2DoStep returned fmi2Discard"), "{e}");
+    assert!(e.contains("time step collapsed") && dir.path().join("o.partial.csv").is_file(), "{e}");
+}

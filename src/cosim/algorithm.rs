@@ -24,7 +24,8 @@
 //!   and step for linear elastic supports (a few iterations per step; Aitken makes a linear loop
 //!   converge in two or three). It needs `canGetAndSetFMUstate` from every FMU.
 
-use super::fmu::{FmuError, Instance};
+use super::fmu::{FmuError, Instance, Stepped};
+use super::log::LogMessage;
 use super::model_description::BaseType;
 use super::system::{Algorithm, Connection, Iteration, Source};
 use rayon::prelude::*;
@@ -44,6 +45,26 @@ pub enum StepError {
     NotConverged { connection: String, iterations: usize, residual: f64, absolute: f64, tolerance: f64, scale: f64 },
     #[error("{instance}.{variable} is not finite ({value})")]
     NonFinite { instance: String, variable: String, value: f64 },
+}
+
+/// An FMU that ended the simulation in a step (fmi2Discard, then fmi2Terminated = true): the run ends
+/// there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ended {
+    /// Its position among the instances.
+    pub instance: usize,
+    /// Where it stopped [s] (its fmi2LastSuccessfulTime).
+    pub at: f64,
+    /// What it logged in the step.
+    pub messages: Vec<LogMessage>,
+}
+
+/// The first instance of `results` (in instance order) that ended the simulation.
+fn first_ended(results: impl IntoIterator<Item = Stepped>) -> Option<Ended> {
+    results.into_iter().enumerate().find_map(|(instance, s)| match s {
+        Stepped::Ended { at, messages } => Some(Ended { instance, at, messages }),
+        Stepped::Complete => None,
+    })
 }
 
 /// Where a connection's value at the step's end comes from.
@@ -255,29 +276,38 @@ impl Coupling {
         self.values[i][k]
     }
 
-    /// Advances every FMU from `t` to `t_end`.
-    pub fn step(&mut self, algorithm: Algorithm, settings: &Iteration, t: f64, t_end: f64) -> Result<(), StepError> {
+    /// Advances every FMU from `t` to `t_end`; `Some` when an FMU ended the simulation in the step
+    /// (the others may have reached `t_end`, or, stepped after it, not have been stepped).
+    pub fn step(
+        &mut self,
+        algorithm: Algorithm,
+        settings: &Iteration,
+        t: f64,
+        t_end: f64,
+    ) -> Result<Option<Ended>, StepError> {
         match algorithm {
             Algorithm::Jacobi => self.jacobi(t, t_end),
             Algorithm::GaussSeidel => {
                 let before: Vec<f64> = (0..self.connections.len()).map(|c| self.connection_value(c)).collect();
-                self.sweep(t, t_end, &before, &before)?;
+                if let Some(ended) = self.sweep(t, t_end, &before, &before)? {
+                    return Ok(Some(ended));
+                }
                 // Downstream inputs ended at their producer's new value; only torn ones lag.
                 let used: Vec<f64> = (0..self.connections.len())
                     .map(|c| if self.torn[c] { before[c] } else { self.connection_value(c) })
                     .collect();
-                self.watch(&used)
+                self.watch(&used).map(|()| None)
             }
             Algorithm::Iterative => self.iterate(settings, t, t_end),
         }
     }
 
-    fn jacobi(&mut self, t: f64, t_end: f64) -> Result<(), StepError> {
+    fn jacobi(&mut self, t: f64, t_end: f64) -> Result<Option<Ended>, StepError> {
         let held: Vec<f64> = (0..self.connections.len()).map(|c| self.connection_value(c)).collect();
         let jobs: Vec<(Vec<u32>, Vec<f64>, Vec<f64>)> =
             (0..self.instances.len()).map(|i| self.input_values(i, t, t_end, &held, End::Held)).collect();
         let h = t_end - t;
-        let results: Vec<Result<(), StepError>> = self
+        let results: Vec<Result<Stepped, StepError>> = self
             .instances
             .par_iter_mut()
             .zip(self.values.par_iter_mut())
@@ -286,12 +316,15 @@ impl Coupling {
             .zip(jobs.into_par_iter())
             .map(|((((inst, values), reads), &interp), (vrs, vals, slopes))| {
                 apply(inst, interp, &vrs, &vals, &slopes)?;
-                inst.do_step(t, h)?;
-                read(inst, reads, values)
+                let stepped = inst.do_step(t, h)?;
+                read(inst, reads, values).map(|()| stepped)
             })
             .collect();
-        results.into_iter().collect::<Result<(), _>>()?;
-        self.watch(&held)
+        let ended = first_ended(results.into_iter().collect::<Result<Vec<_>, _>>()?);
+        if ended.is_some() {
+            return Ok(ended);
+        }
+        self.watch(&held).map(|()| None)
     }
 
     /// Checks every connection against the value its consumer used at the step's end.
@@ -336,20 +369,24 @@ impl Coupling {
         (vrs, vals, slopes)
     }
 
-    /// One Gauss-Seidel sweep: each instance in order, torn connections ending at `end_torn`.
-    fn sweep(&mut self, t: f64, t_end: f64, start: &[f64], end_torn: &[f64]) -> Result<(), StepError> {
+    /// One Gauss-Seidel sweep: each instance in order, torn connections ending at `end_torn`; it
+    /// stops at an instance that ends the simulation.
+    fn sweep(&mut self, t: f64, t_end: f64, start: &[f64], end_torn: &[f64]) -> Result<Option<Ended>, StepError> {
         for k in 0..self.order.len() {
             let i = self.order[k];
             let (vrs, vals, slopes) = self.input_values(i, t, t_end, start, End::Sweep(end_torn));
             let inst = &mut self.instances[i];
             apply(inst, self.interpolate[i], &vrs, &vals, &slopes)?;
-            inst.do_step(t, t_end - t)?;
+            let stepped = inst.do_step(t, t_end - t)?;
             read(inst, &self.reads[i], &mut self.values[i])?;
+            if let Stepped::Ended { at, messages } = stepped {
+                return Ok(Some(Ended { instance: i, at, messages }));
+            }
         }
-        Ok(())
+        Ok(None)
     }
 
-    fn iterate(&mut self, settings: &Iteration, t: f64, t_end: f64) -> Result<(), StepError> {
+    fn iterate(&mut self, settings: &Iteration, t: f64, t_end: f64) -> Result<Option<Ended>, StepError> {
         for inst in &mut self.instances {
             inst.save_state()?;
         }
@@ -360,7 +397,9 @@ impl Coupling {
         let mut omega = settings.relaxation;
         let mut previous: Option<Vec<f64>> = None;
         for iteration in 1..=settings.max_iterations {
-            self.sweep(t, t_end, &start, &guess)?;
+            if let Some(ended) = self.sweep(t, t_end, &start, &guess)? {
+                return Ok(Some(ended));
+            }
             let residual: Vec<f64> = torn.iter().map(|&c| self.connection_value(c) - guess[c]).collect();
             let mut worst: Option<(usize, f64)> = None;
             for (j, &c) in torn.iter().enumerate() {
@@ -372,7 +411,7 @@ impl Coupling {
             }
             let Some((j, _)) = worst else {
                 self.iterations = (self.iterations.0 + iteration, self.iterations.1.max(iteration));
-                return Ok(());
+                return Ok(None);
             };
             if iteration == settings.max_iterations {
                 let c = torn[j];

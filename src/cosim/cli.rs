@@ -115,7 +115,10 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
         )
     };
     match result {
-        Ok(RunSummary { steps, results, plot, iterations }) => {
+        Ok(RunSummary { steps, results, plot, iterations, ended }) => {
+            if let Some(end) = ended {
+                eprintln!("note: {end}");
+            }
             let say = |line: String| crate::output::csv::print_summary(&results, &line);
             say(format!("{steps} steps; results in {}", results.display()));
             if let Some(p) = plot {

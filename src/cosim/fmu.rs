@@ -46,6 +46,21 @@ fn status_name(s: c_int) -> &'static str {
     }
 }
 
+/// How a step ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stepped {
+    /// At its end.
+    Complete,
+    /// The FMU ended the simulation at `at` [s] (fmi2Discard, then fmi2Terminated = true), with the
+    /// messages it logged in the step.
+    Ended { at: f64, messages: Vec<LogMessage> },
+}
+
+/// The `fmi2Status` and `fmi2StatusKind` values the master looks for.
+const DISCARD: c_int = 2;
+const LAST_SUCCESSFUL_TIME: c_int = 2;
+const TERMINATED: c_int = 3;
+
 type Component = *mut c_void;
 type Status = c_int;
 type Vr = u32;
@@ -76,6 +91,10 @@ struct Api {
     set_boolean: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int) -> Status,
     set_string: unsafe extern "C" fn(Component, *const Vr, usize, *const *const c_char) -> Status,
     do_step: unsafe extern "C" fn(Component, f64, f64, c_int) -> Status,
+    /// fmi2GetBooleanStatus and fmi2GetRealStatus, asked after a discarded step whether the FMU ended
+    /// the simulation and where (the standard requires them; an FMU without them cannot say so).
+    get_boolean_status: Option<unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status>,
+    get_real_status: Option<unsafe extern "C" fn(Component, c_int, *mut f64) -> Status>,
     /// Present when the FMU declares `canInterpolateInputs`.
     set_real_input_derivatives:
         Option<unsafe extern "C" fn(Component, *const Vr, usize, *const c_int, *const f64) -> Status>,
@@ -265,6 +284,12 @@ fn load(so: &Path, d: &ModelDescription) -> Result<Binary, FmuError> {
                 .map_err(|_| FmuError::MissingFunction { path: path.clone(), function: $name.into() })?
         };
     }
+    macro_rules! optional {
+        ($name:literal) => {
+            // SAFETY: as above.
+            unsafe { library.get(concat!($name, "\0").as_bytes()) }.ok().map(|f| *f)
+        };
+    }
     let cs = &d.co_simulation;
     let api = Api {
         instantiate: required!("fmi2Instantiate"),
@@ -283,6 +308,8 @@ fn load(so: &Path, d: &ModelDescription) -> Result<Binary, FmuError> {
         set_boolean: required!("fmi2SetBoolean"),
         set_string: required!("fmi2SetString"),
         do_step: required!("fmi2DoStep"),
+        get_boolean_status: optional!("fmi2GetBooleanStatus"),
+        get_real_status: optional!("fmi2GetRealStatus"),
         set_real_input_derivatives: if cs.can_interpolate_inputs {
             Some(required!("fmi2SetRealInputDerivatives"))
         } else {
@@ -485,11 +512,39 @@ impl Instance {
         self.check("fmi2SetRealInputDerivatives", s)
     }
 
-    /// fmi2DoStep from `t` by `h` [s]. A discarded step is an error too: the master cannot go on.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
+    /// fmi2DoStep from `t` by `h` [s]. A discarded step after which the FMU says it ended the
+    /// simulation (fmi2GetBooleanStatus(fmi2Terminated) = true) is [`Stepped::Ended`], at its
+    /// fmi2LastSuccessfulTime (the step's start if it gives none within the step); any other
+    /// discarded step is an error: the master cannot go on.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Stepped, FmuError> {
         // SAFETY: a valid component.
         let s = unsafe { (self.binary.api.do_step)(self.component, t, h, 1) };
-        self.check("fmi2DoStep", s)
+        match self.check("fmi2DoStep", s) {
+            Ok(()) => Ok(Stepped::Complete),
+            Err(FmuError::Call { messages, .. }) if s == DISCARD && self.ended() => {
+                let at = self.last_successful_time().filter(|&at| at >= t && at <= t + h).unwrap_or(t);
+                Ok(Stepped::Ended { at, messages })
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated), false if it cannot be asked or fails.
+    fn ended(&mut self) -> bool {
+        let Some(f) = self.binary.api.get_boolean_status else { return false };
+        let mut value: c_int = 0;
+        // SAFETY: a valid component and a place for the answer.
+        let s = unsafe { f(self.component, TERMINATED, &mut value) };
+        self.check("fmi2GetBooleanStatus", s).is_ok() && value != 0
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime), if the FMU gives a finite one.
+    fn last_successful_time(&mut self) -> Option<f64> {
+        let f = self.binary.api.get_real_status?;
+        let mut value = f64::NAN;
+        // SAFETY: as above.
+        let s = unsafe { f(self.component, LAST_SUCCESSFUL_TIME, &mut value) };
+        self.check("fmi2GetRealStatus", s).ok().and(Some(value)).filter(|v| v.is_finite())
     }
 
     /// Saves the FMU state (fmi2GetFMUstate), overwriting the one saved before.

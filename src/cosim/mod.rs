@@ -19,5 +19,5 @@ pub mod single;
 pub mod source;
 pub mod system;
 
-pub use run::{CosimError, Cut, RunOptions, RunSummary, run_system};
+pub use run::{CosimError, Cut, EarlyEnd, RunOptions, RunSummary, run_system};
 pub use single::{SingleRun, run_fmu};

@@ -86,6 +86,24 @@ pub struct RunSummary {
     pub plot: Option<PathBuf>,
     /// Iterative algorithm: iterations in total and the most in one step.
     pub iterations: (usize, usize),
+    /// An FMU that ended the simulation before the stop time.
+    pub ended: Option<EarlyEnd>,
+}
+
+/// An FMU ended the simulation before the stop time: its step returned fmi2Discard and
+/// fmi2GetBooleanStatus(fmi2Terminated) said true. The run ends there, normally. The results end at
+/// the FMU's last successful time when it runs alone (a row there, as fmpy records it), at the last
+/// communication point every FMU reached when there are several.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "{instance} ended the simulation at t = {at} s (fmi2DoStep returned fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true): the results end at t = {results_end} s{}",
+    messages.iter().map(|m| format!("\n  {m}")).collect::<String>()
+)]
+pub struct EarlyEnd {
+    pub instance: String,
+    pub at: f64,
+    pub results_end: f64,
+    pub messages: Vec<super::log::LogMessage>,
 }
 
 /// Loads `path` (a system TOML file) and runs it.
@@ -298,14 +316,26 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     let progress = Progress::new(stop - start, options.progress);
     let mut failure = None;
     let mut steps = Steps::new(grid, jumps);
+    let mut ended = None;
     while let Some((t, t_end)) = steps.next() {
         // A step, or the reading of what it recorded, that fails stops the run at t: the rows up to
         // t are finished like those of a complete run, and the FMUs terminated.
-        let values = coupling
-            .step(algorithm, &iteration, t, t_end)
-            .and_then(|()| row(&mut coupling, &probes).map_err(StepError::from));
-        match values {
-            Ok(values) => record(&mut writer, t_end, &values)?,
+        let stepped = coupling.step(algorithm, &iteration, t, t_end).and_then(|ended| {
+            let values = row(&mut coupling, &probes).map_err(StepError::from)?;
+            Ok((ended, values))
+        });
+        match stepped {
+            Ok((None, values)) => record(&mut writer, t_end, &values)?,
+            Ok((Some(end), values)) => {
+                let alone = coupling.instances.len() == 1;
+                let results_end = if alone { end.at } else { t };
+                if alone && !same_time(end.at, t) {
+                    record(&mut writer, end.at, &values)?;
+                }
+                let instance = coupling.instances[end.instance].name.clone();
+                ended = Some(EarlyEnd { instance, at: end.at, results_end, messages: end.messages });
+                break;
+            }
             Err(cause) => {
                 failure = Some((t, Cut::Step(cause)));
                 break;
@@ -351,7 +381,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     }
     plotted.transpose()?;
     terminated.map_err(|cause| CosimError::Terminate { cause, results: results.clone() })?;
-    Ok(RunSummary { steps, results, plot: plot_path, iterations: coupling.iterations })
+    Ok(RunSummary { steps, results, plot: plot_path, iterations: coupling.iterations, ended })
 }
 
 #[cfg(test)]

@@ -254,8 +254,9 @@ set (no direct feedthrough: <code>dependencies=""</code>).</li>
 null pointer or a non-finite or out-of-range value is fmi2Error with the reason logged; after fmi2Error the
 instance is in the error state, left by fmi2Reset or fmi2SetFMUstate.</li>
 <li>A step the model cannot finish returns fmi2Discard: the model stays at its last good state, which
-fmi2GetRealStatus(fmi2LastSuccessfulTime) reports, outputs are those of that state, and
-fmi2GetBooleanStatus(fmi2Terminated) is true.</li>
+fmi2GetRealStatus(fmi2LastSuccessfulTime) reports, and outputs are those of that state.
+fmi2GetBooleanStatus(fmi2Terminated) is false: the model did not end the simulation, it failed a step, which a
+master may take again from a saved FMU state (a shorter step, say) or end as a failure.</li>
 <li>FMU state can be got, set and serialised (JSON, tied to the GUID); restoring and continuing gives bitwise
 the uninterrupted run. Many instances may live in one process and in different threads.</li>
 <li>Log categories: logStatusError (calls that return fmi2Error), logStatusDiscard (fmi2Discard) and

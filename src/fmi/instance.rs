@@ -438,10 +438,13 @@ impl<M: FmuModel> Instance<M> {
         Ok(self.state.time)
     }
 
-    /// fmi2GetBooleanStatus(fmi2Terminated): after a failed step the model cannot go on.
+    /// fmi2GetBooleanStatus(fmi2Terminated): whether the model ended the simulation. These models
+    /// never do: a failed step (fmi2Discard) is a failure, which a master may take again from a saved
+    /// state or end as one, not the end of the model's run (a master that reads it as such ends
+    /// normally: fmpy without a word).
     pub fn wants_to_terminate(&self) -> Result<bool, Failure> {
         self.require(STATUS_QUERY)?;
-        Ok(self.state.phase == StepFailed)
+        Ok(false)
     }
 
     /// Status kinds this FMU cannot report (it never returns fmi2Pending): fmi2Discard, per the standard.
@@ -573,7 +576,7 @@ mod tests {
         assert!(f.message.contains("last good state at t = 0.75 s: too fast"), "{}", f.message);
         assert_eq!(i.phase(), StepFailed);
         assert_eq!(i.last_successful_time().unwrap(), 0.75);
-        assert!(i.wants_to_terminate().unwrap());
+        assert!(!i.wants_to_terminate().unwrap(), "a failure, not the end of the model's run");
         assert_eq!(x(&mut i), 51.0, "outputs of the last good state");
         assert_eq!(i.do_step(0.75, 0.1).unwrap_err().status, ERROR, "no step after a failed one");
     }

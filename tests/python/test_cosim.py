@@ -7,9 +7,10 @@
   (inputs from a CSV, a parameter) and by fmpy's simulate_fmu, gives the same results. pythonfmu's binary
   expects the host process to provide libpython (the FMU declares needsExecutionTool="true"): the master
   is started with the interpreter's libpython preloaded.
-- Failure paths with a pythonfmu FMU that fails on purpose (fmi2Discard, fmi2Fatal, a failing
-  fmi2Terminate): the run stops with a non-zero exit code and the FMU's own message, the results up
-  to the failure are kept, and no function is called on an instance the standard declares unusable.
+- Failure paths with a pythonfmu FMU that fails on purpose (fmi2Fatal, a failing fmi2Terminate): the
+  run stops with a non-zero exit code and the FMU's own message, the results up to the failure are
+  kept, and no function is called on an instance the standard declares unusable; a discarded step
+  the FMU ends the simulation on (pythonfmu's fmi2Terminated) ends the run normally.
 """
 
 import os
@@ -209,13 +210,21 @@ def run_faulty(tmp_path, fmu, mode, complete=False):
     return stderr, read_results(partial)[1]
 
 
-def test_a_discarded_step_stops_the_run_with_the_fmus_message_and_terminates_it(tmp_path, faulty_fmu):
-    stderr, rows = run_faulty(tmp_path, faulty_fmu, 1)
-    assert "fmi2DoStep returned fmi2Discard" in stderr and "cannot step from 0.5" in stderr, stderr
-    assert "a warning from the initialisation" in stderr, "a warning is shown without debug logging"
-    assert "initialised" not in stderr, "information is shown only with debug logging"
-    assert "terminate was called" in stderr, "after fmi2Discard the FMU is terminated"
-    np.testing.assert_allclose(rows[:, 0], np.arange(6) / 10, atol=1e-12)
+def test_a_discarded_step_the_fmu_ends_on_ends_the_run_normally_and_terminates_it(tmp_path, faulty_fmu):
+    """pythonfmu answers fmi2GetBooleanStatus(fmi2Terminated) with true after a step that returned
+    fmi2Discard: the FMU ended the simulation, and the run ends there normally (exit 0, as fmpy does),
+    with a note that gives the FMU's message; the results up to it are complete."""
+    out = tmp_path / "out.csv"
+    env = dict(os.environ, LD_PRELOAD=libpython())
+    run = subprocess.run([CARGO, "run", "-q", "--release", "--", "cosim", str(faulty_fmu), "--stop", "1", "--step", "0.1",
+                          "--param", "mode=1", "--out", str(out), "--quiet"], cwd=ROOT, capture_output=True, text=True,
+                         env=env)
+    assert run.returncode == 0, run.stderr
+    assert "note: Faulty ended the simulation at t = 0.5 s" in run.stderr and "cannot step from 0.5" in run.stderr
+    assert "a warning from the initialisation" in run.stderr, "a warning is shown without debug logging"
+    assert "initialised" not in run.stderr, "information is shown only with debug logging"
+    assert "terminate was called" in run.stderr, "the FMU is terminated"
+    np.testing.assert_allclose(read_results(out)[1][:, 0], np.arange(6) / 10, atol=1e-12)
 
 
 def test_a_fatal_fmu_is_not_called_again_and_its_results_are_kept(tmp_path, faulty_fmu):

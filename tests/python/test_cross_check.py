@@ -97,3 +97,17 @@ def test_a_repeated_input_time_is_a_jump_and_discrete_inputs_are_held(build, tmp
     assert list(ours["real_out"]) == [0.5, 0.5, 1.5, -2.0, -1.5, -0.5], "held over each step, set at its start"
     assert list(ours["real_discrete_out"]) == [1.0, 1.0, 1.0, 5.0, 5.0, 5.0]
     assert_same(ours, theirs)
+
+
+def test_an_fmu_that_ends_the_simulation_ends_the_run_normally(build, tmp_path):
+    """The step past `end` returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true: the
+    master ends there, exit 0, with a note, like fmpy (which records the last point twice; the master
+    once). It exited 1 before: `fmi2DoStep returned fmi2Discard`."""
+    fmu = build("stair")
+    ours, said = master(fmu, tmp_path, 2.0, 0.25, params=["end=1.25"])
+    theirs = reference(fmu, 2.0, 0.25, start_values={"end": 1.25})
+    assert "note: Stair ended the simulation at t = 1.25 s" in said and "the results end at t = 1.25 s" in said, said
+    assert list(ours["time"]) == [0.0, 0.25, 0.5, 0.75, 1.0, 1.25]
+    assert list(ours["counter"]) == [1, 2, 3, 4, 5, 6]
+    assert theirs[-1] == theirs[-2], "fmpy samples the end twice"
+    assert_same(ours, theirs[:-1])

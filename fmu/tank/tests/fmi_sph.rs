@@ -115,7 +115,7 @@ fn a_solver_failure_is_a_discard_at_the_last_good_state() {
         assert_eq!(unsafe { f(fmu.c, 3, &mut v) }, OK);
         v
     };
-    assert_eq!(terminated, 1, "fmi2Terminated after a failure");
+    assert_eq!(terminated, 0, "a failed step is not the model ending the simulation");
     assert_eq!(fmu.do_step(last, h), ERROR, "no step after a failed one");
     assert_eq!(fmu.call0("fmi2Reset"), OK);
 }
