@@ -1,7 +1,8 @@
 //! Allowed ranges of real parameters, each end included, excluded or open: one table per model
 //! (`scene::limits`, `support::limits`) that its validation checks and its FMU declares as
 //! `min`/`max`, so that a tool can check a value before the model is built. FMI 2.0's min/max are
-//! inclusive: an excluded end is declared as the end itself, which the validation then refuses.
+//! inclusive: an excluded end is declared as the nearest value inside it ([`ends`]: > 0 as
+//! 5·10⁻³²⁴, < 1 as 1 − 2⁻⁵³), which the validation accepts.
 
 use std::ops::Bound::{self, Excluded, Included, Unbounded};
 
@@ -13,13 +14,15 @@ pub const NON_NEGATIVE: Interval = (Included(0.0), Unbounded);
 /// Any (finite) value.
 pub const ANY: Interval = (Unbounded, Unbounded);
 
-/// The values of the ends (`None` where open), whether included or not.
+/// The smallest and the largest value in the range (`None` where it is open): an included end
+/// itself, an excluded one's nearest f64 inside it (what FMI 2.0's inclusive min/max can say of it).
 pub fn ends(range: &Interval) -> (Option<f64>, Option<f64>) {
-    let value = |b: &Bound<f64>| match b {
-        Included(v) | Excluded(v) => Some(*v),
+    let value = |b: &Bound<f64>, inward: fn(f64) -> f64| match b {
+        Included(v) => Some(*v),
+        Excluded(v) => Some(inward(*v)),
         Unbounded => None,
     };
-    (value(&range.0), value(&range.1))
+    (value(&range.0, f64::next_up), value(&range.1, f64::next_down))
 }
 
 /// Whether `value` is finite and in `range`; if not, what is allowed, for the message: `must be a
@@ -66,6 +69,20 @@ mod tests {
         assert_eq!(check(0.0, &POSITIVE).unwrap_err(), "must be a finite number > 0");
         assert_eq!(check(2.0, &(Excluded(0.0), Included(1.0))).unwrap_err(), "must be > 0 and ≤ 1");
         assert!(check(-3.0, &ANY).is_ok() && check(f64::INFINITY, &NON_NEGATIVE).is_err());
+    }
+
+    /// FMI 2.0 bounds are inclusive: an excluded end is declared as the nearest value the range
+    /// holds (it was declared at its value, which the validation refuses: tank.length min = 0).
+    #[test]
+    fn ends_are_values_in_the_range() {
+        let unit = (Included(0.0), Excluded(1.0));
+        assert_eq!(ends(&POSITIVE), (Some(5e-324), None));
+        assert_eq!(ends(&unit), (Some(0.0), Some(1.0 - f64::EPSILON / 2.0)));
+        for range in [POSITIVE, NON_NEGATIVE, unit, (Excluded(-2.0), Excluded(3.0))] {
+            let (min, max) = ends(&range);
+            assert!(min.into_iter().chain(max).all(|v| check(v, &range).is_ok()), "{range:?}");
+        }
+        assert_eq!(ends(&ANY), (None, None));
     }
 
     /// 1e300 was printed with its 301 digits.

@@ -287,7 +287,8 @@ are the scene file's field paths.</li>
 <li>Parameters declare the fixed ranges of the scene validation as <code>min</code>/<code>max</code>, and a value
 outside them is refused when it is set (fmi2Error), whatever the method. FMI 2.0 bounds are inclusive: where the
 model needs a strict bound (<code>tank.length</code> &gt; 0, <code>linear.damping_ratio</code> &lt; 1, …), the
-bound itself is declared, and refused when initialisation mode is left. Ranges that depend on other
+nearest number inside it is declared (min = 5e-324, max = 0.9999999999999999), so every value within the declared
+bounds passes the parameter's own check. Ranges that depend on other
 parameters (<code>fill_height</code> &lt; <code>tank.height</code>, probes within the tank, the particle rows
 <code>sph.nx</code> gives in the fill depth and the lattice it gives over the tank, at most 4096² sites) are
 checked there only.</li>
@@ -511,41 +512,53 @@ mod tests {
         assert_eq!(scene.probes, vec![0.6, 2.5]);
     }
 
-    /// The scene validation's fixed ranges are declared; FMI 2.0 bounds are inclusive, so the
-    /// validation takes an included end and refuses an excluded one, which is declared at its value.
+    /// The scene validation's fixed ranges are declared; FMI 2.0 bounds are inclusive, so an
+    /// excluded end is declared as the nearest value inside it, which the validation accepts.
     #[test]
     fn parameters_declare_the_validation_ranges() {
-        let (t, v) = start_values();
+        let (t, _) = start_values();
         let kind = |name: &str| t.variables().iter().find(|var| var.name == name).unwrap().kind.clone();
         let real = |unit, min, max| Kind::Real { unit, min, max };
+        let (above_0, below_1) = (Some(5e-324), Some(0.9999999999999999));
         assert_eq!(kind("sph.nx"), Kind::Integer { min: Some(4), max: Some(4000) });
         assert_eq!(kind("linear.modes"), Kind::Integer { min: Some(1), max: Some(500) });
-        assert_eq!(kind("tank.length"), real("m", Some(0.0), None));
+        assert_eq!(kind("tank.length"), real("m", above_0, None));
         assert_eq!(kind("fluid.viscosity"), real("Pa.s", Some(0.0), Some(1e4)));
         assert_eq!(kind("fluid.density"), real("kg/m3", Some(1.0), Some(25_000.0)));
         assert_eq!(kind("gravity"), real("m/s2", Some(0.01), Some(1000.0)));
-        assert_eq!(kind("sph.dt"), real("s", Some(0.0), Some(0.01)));
+        assert_eq!(kind("sph.dt"), real("s", above_0, Some(0.01)));
         assert_eq!(kind("sph.cfl"), real("1", Some(0.0), Some(2.0)));
-        assert_eq!(kind("linear.damping_ratio"), real("1", Some(0.0), Some(1.0)));
-        assert_eq!(kind("auto.tolerance"), real("1", Some(0.0), Some(1.0)));
+        assert_eq!(kind("linear.damping_ratio"), real("1", Some(0.0), below_1));
+        assert_eq!(kind("auto.tolerance"), real("1", above_0, below_1));
         assert_eq!(kind("probes[3]"), real("m", Some(0.0), None));
-        assert_eq!(kind("vtk.interval"), real("s", Some(0.0), None));
+        assert_eq!(kind("vtk.interval"), real("s", above_0, None));
         let xml = model_description_xml(&TankFmu::info()).unwrap();
         assert!(xml.contains(r#"<Integer min="4" max="4000" start="60"/>"#), "{xml}");
-        assert!(xml.contains(r#"<Real unit="s" min="0.0" max="0.01" start="0.000125"/>"#), "{xml}");
+        assert!(xml.contains(r#"<Real unit="s" min="5e-324" max="0.01" start="0.000125"/>"#), "{xml}");
+    }
 
-        let valid = |name: &str, x: f64, method: Method| {
-            let mut v = v.clone();
-            set(&t, &mut v, name, Value::Real(x));
-            set(&t, &mut v, "method", Value::Integer(item(&method)));
-            TankFmu::scene(Values { table: &t, slots: &v }).unwrap().validate().is_ok()
-        };
-        assert!(valid("sph.dt", 0.01, Method::Seed) && !valid("sph.dt", 0.0, Method::Seed));
-        assert!(valid("sph.cfl", 2.0, Method::Seed) && valid("sph.cfl", 0.0, Method::Seed));
-        assert!(valid("fluid.viscosity", 0.0, Method::Seed) && !valid("tank.length", 0.0, Method::Seed));
-        assert!(valid("linear.damping_ratio", 0.0, Method::Linear));
-        assert!(!valid("linear.damping_ratio", 1.0, Method::Linear));
-        assert!(!valid("auto.tolerance", 0.0, Method::Auto) && !valid("auto.tolerance", 1.0, Method::Auto));
+    /// Every declared bound of every Real parameter passes the validation of that parameter,
+    /// whatever the method (a scene may still refuse it for another field's sake: fill_height <
+    /// tank.height). They did not: min = 0 was declared for tank.length, sph.dt, auto.tolerance, …,
+    /// which the validation refuses, and max = 1 for linear.damping_ratio. (Integer ranges include
+    /// their ends; how many rows sph.nx gives in the fill depth depends on the geometry.)
+    #[test]
+    fn every_declared_bound_is_accepted_by_its_validation() {
+        let (t, start) = start_values();
+        for (i, v) in t.variables().iter().enumerate() {
+            let Kind::Real { min, max, .. } = v.kind else { continue };
+            for (bound, method) in
+                min.into_iter().chain(max).flat_map(|b| Method::value_variants().iter().map(move |m| (b, m)))
+            {
+                let mut values = start.clone();
+                values[i] = Value::Real(bound);
+                set(&t, &mut values, "method", Value::Integer(item(method)));
+                let scene = TankFmu::scene(Values { table: &t, slots: &values }).unwrap();
+                if let Err(e) = scene.validate() {
+                    assert_ne!(e.field, v.name, "{} = {bound:?} ({}): {e}", v.name, method.name());
+                }
+            }
+        }
     }
 
     /// The start values leave the time step to the method: seed at the paper's fixed Δt, delta

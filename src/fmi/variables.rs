@@ -160,7 +160,8 @@ pub struct Variable {
 
 impl Variable {
     /// A Real parameter declaring `range` as its `min`/`max`. FMI 2.0 bounds are inclusive: an
-    /// excluded end (`> 0`) is declared at its value, which the model's validation refuses.
+    /// excluded end (`> 0`) is declared as the nearest value inside it (5e-324), which the model's
+    /// validation accepts.
     pub fn real_parameter(
         name: impl Into<String>,
         vr: ValueRef,

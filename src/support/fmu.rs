@@ -190,9 +190,11 @@ mod tests {
         assert_eq!(i.get(BaseType::Real, &[vr::U]).unwrap(), u, "the outputs before the step");
     }
 
-    /// The parameters declare the ranges the validation checks (reviewer: none were declared).
+    /// The parameters declare the ranges the validation checks (reviewer: none were declared), and
+    /// each declared bound is a value the initialisation accepts (mass, stiffness: min = 0 was
+    /// declared, which it refuses).
     #[test]
-    fn parameters_declare_the_validated_ranges() {
+    fn parameters_declare_the_validated_ranges_and_their_bounds_initialise() {
         let xml = crate::fmi::description::model_description_xml(&SupportFmu::info()).unwrap();
         for (name, range) in
             [("mass", limits::MASS), ("stiffness", limits::STIFFNESS), ("damping_ratio", limits::DAMPING_RATIO)]
@@ -200,9 +202,19 @@ mod tests {
             let at = xml.find(&format!("name=\"{name}\"")).unwrap();
             let element = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
             let (min, max) = crate::bounds::ends(&range);
-            assert_eq!(min, Some(0.0), "{name}");
-            assert!(element.contains("min=\"0.0\"") || element.contains("min=\"0\""), "{name}: {element}");
+            assert!(element.contains(&format!("min=\"{:?}\"", min.unwrap())), "{name}: {element}");
             assert_eq!(max.is_some(), element.contains("max="), "{name}: {element}");
+        }
+        let table = Table::new(variables()).unwrap();
+        for (i, v) in table.variables().iter().enumerate() {
+            let crate::fmi::variables::Kind::Real { min, max, .. } = v.kind else { continue };
+            for bound in min.into_iter().chain(max) {
+                let mut slots = table.start_values();
+                slots[i] = crate::fmi::variables::Value::Real(bound);
+                let values = Values { table: &table, slots: &slots };
+                let e = SupportFmu::initialize(values, Experiment::default()).err();
+                assert_eq!(e, None, "{} = {bound:?}", v.name);
+            }
         }
     }
 }

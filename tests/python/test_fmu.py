@@ -134,20 +134,22 @@ def test_fmpy_validation_reports_nothing(fmu_path, md):
 
 def test_declared_ranges_are_those_the_fmu_enforces(md, slave):
     """The XML declares the scene validation's fixed ranges, so that a tool can check values up front (FMI
-    bounds are inclusive: a strict one, tank.length > 0, is declared at its value); the FMU refuses a value
-    outside them when it is set, naming the declared range."""
+    bounds are inclusive: a strict one, tank.length > 0, is declared as the nearest number inside it, which
+    the initialisation accepts); the FMU refuses a value outside them when it is set, naming the declared
+    range."""
     declared = {v.name: (v.min, v.max) for v in md.modelVariables if v.causality == "parameter"}
     assert declared["sph.nx"] == ("4", "4000")
     assert declared["linear.modes"] == ("1", "500")
-    assert declared["tank.length"] == ("0.0", None)
-    assert declared["sph.dt"] == ("0.0", "0.01")
-    assert declared["linear.damping_ratio"] == declared["auto.tolerance"] == ("0.0", "1.0")
+    assert declared["tank.length"] == ("5e-324", None)
+    assert declared["sph.dt"] == ("5e-324", "0.01")
+    assert declared["linear.damping_ratio"] == ("0.0", "0.9999999999999999")
+    assert declared["auto.tolerance"] == ("5e-324", "0.9999999999999999")
     unbounded = {n for n, (low, high) in declared.items() if low is None and high is None}
     assert unbounded == {"method", "sph.time_step", "vtk.folder"}, "every other parameter has a fixed range"
     fmu, vr = slave.fmu, slave.vr
     expect_error(slave, lambda: fmu.setInteger([vr["sph.nx"]], [0]), "sph.nx = 0: 0 is outside [4, 4000]")
     fmu.reset()
-    expect_error(slave, lambda: fmu.setReal([vr["tank.length"]], [-3.0]), "tank.length = -3.0: -3.0 is below the minimum 0.0")
+    expect_error(slave, lambda: fmu.setReal([vr["tank.length"]], [-3.0]), "tank.length = -3.0: -3.0 is below the minimum 5e-324")
 
 
 def test_a_reference_of_another_type_names_the_variable(slave):
