@@ -6,6 +6,7 @@ pub mod analysis;
 pub mod auto;
 pub mod bench;
 pub mod bounds;
+pub mod clock;
 pub mod cosim;
 pub mod error;
 pub mod excitation;

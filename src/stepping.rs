@@ -24,6 +24,7 @@ pub enum InputMode {
     /// The excitation evaluated at every internal sub-step
     Linear,
     /// Zero-order hold of the value at the start of the interval, as an FMI master holding its input over a communication step
+    /// (the model's clock snapped to whole nanoseconds, as the FMU's is)
     Hold,
 }
 
@@ -83,7 +84,7 @@ pub fn step_through<M: TankModel, E>(
             InputMode::Linear => model.advance(t1, a_x),
             InputMode::Hold => {
                 let held = a_x(t0);
-                model.advance(t1, &|_| held)
+                model.advance(crate::clock::snap(t1), &|_| held)
             }
         };
         if let Err(e) = advanced {

@@ -241,7 +241,11 @@ const INTERFACE: &str = r#"
 <h2>Co-simulation interface (FMI 2.0)</h2>
 <ul>
 <li>Each fmi2DoStep lands exactly on currentCommunicationPoint + communicationStepSize, sub-stepping inside;
-variable step sizes are allowed. currentCommunicationPoint must be the instance's time (up to rounding,
+variable step sizes are allowed. The model's clock counts whole nanoseconds: the end of each step is snapped to
+the nearest nanosecond before the model sees it, so that masters that compute the same points differently (t0 +
+k&middot;h, a running sum, integer nanoseconds) give bitwise the same results; a point already on the nanosecond
+grid (any time written with nine decimals or fewer) is taken as it is, and a step that ends less than half a
+nanosecond after its start is fmi2Error. currentCommunicationPoint must be the instance's time (up to rounding,
 10<sup>-9</sup> relative) and the step size finite and &gt; 0, else fmi2Error. So is a step that would end after the
 stopTime given to fmi2SetupExperiment (as FMI 2.0 requires), up to the same rounding.</li>
 <li>Inputs are held constant over a step at the value set at its start, unless the master gives a first

@@ -5,6 +5,7 @@ use super::description::guid;
 use super::logger::{DISCARD, ERROR, Logger, Status, WARNING};
 use super::model::{Experiment, FmuModel, Inputs, StepFailure};
 use super::variables::{BaseType, Causality, Table, Value, ValueRef, Values, check_value};
+use crate::clock::snap;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ffi::CString;
@@ -229,6 +230,7 @@ impl<M: FmuModel> Instance<M> {
         if let Some(tol) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
             return Err(Failure::error(format!("tolerance = {tol}: must be a finite number > 0")));
         }
+        let start = snap(start);
         self.state.experiment = Experiment { start_time: start, tolerance, stop_time: stop };
         self.state.time = start;
         Ok(())
@@ -385,20 +387,28 @@ impl<M: FmuModel> Instance<M> {
                 t + h
             )));
         }
+        // The model steps from its own time to the end on its clock, not to the master's rounding.
+        let end = snap(t + h);
+        if end <= now {
+            return Err(Failure::error(format!(
+                "communicationStepSize = {h} s: the step ends at t = {end} s on the model clock (whole \
+                 nanoseconds), not after its start t = {now} s"
+            )));
+        }
         self.ensure_model()?;
         // A step whose outputs are not finite (an input finite but far out of range) is undone.
         let before = self.state.model.clone();
         let State { model, values, derivatives, .. } = &mut self.state;
         let inputs = Inputs { values: Values { table: &self.table, slots: values }, derivatives };
         let result = match model {
-            Some(m) => m.do_step(inputs, t, h),
+            Some(m) => m.do_step(inputs, now, end),
             None => return Err(Failure::error("internal error: no model after initialisation")),
         };
         // Derivatives are those at this communication point: the next step holds unless given new ones.
         self.state.derivatives.clear();
         match result {
             Ok(()) => {
-                self.state.time = t + h;
+                self.state.time = end;
                 if let Err(failure) = self.update_outputs() {
                     // The failed update left the outputs of the start of the step in place.
                     (self.state.model, self.state.time, self.state.phase) = (before, now, StepFailed);
@@ -407,9 +417,9 @@ impl<M: FmuModel> Instance<M> {
                         failure.message
                     )));
                 }
-                self.logger.info(|| format!("stepped from t = {t} s to t = {} s", t + h));
+                self.logger.info(|| format!("stepped from t = {t} s to t = {end} s"));
                 match self.state.model.as_mut().and_then(M::step_note) {
-                    Some(note) => Err(Failure::warning(format!("at t = {} s: {note}", t + h))),
+                    Some(note) => Err(Failure::warning(format!("at t = {end} s: {note}"))),
                     None => Ok(()),
                 }
             }
@@ -528,7 +538,8 @@ mod tests {
         fn initialize(_: Values<'_>, _: Experiment) -> Result<Self, ModelError> {
             Ok(Integrator { x: 0.0 })
         }
-        fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
+        fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure> {
+            let h = t_end - t;
             let (u, du) = inputs.ramp(0).map_err(|e| StepFailure { last_good_time: t, message: e.0 })?;
             assert!(u != 666.0, "the number of the beast");
             if u.abs() > 100.0 {

@@ -81,8 +81,9 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
     /// Builds the model for the experiment from the current parameter and input values. Called when
     /// initialisation mode is left (and earlier, if outputs are read in initialisation mode).
     fn initialize(values: Values<'_>, experiment: Experiment) -> Result<Self, ModelError>;
-    /// Advances from `t` to exactly `t + h` [s].
-    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure>;
+    /// Advances from `t` to exactly `t_end` [s], both on the model clock ([`crate::clock`]: whole
+    /// nanoseconds, whatever the master's rounding).
+    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure>;
     /// The values of the outputs, in the order they appear in the table.
     fn outputs(&self) -> Vec<f64>;
     /// What the shim reports after a successful step as fmi2Warning, if anything: a condition the

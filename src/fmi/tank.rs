@@ -428,15 +428,15 @@ impl FmuModel for TankFmu {
         Ok(TankFmu { model, start_time: experiment.start_time, snapshots, auto, told_beyond_linear: false })
     }
 
-    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure> {
         let (a, slope) = inputs.ramp(vr::A_X).map_err(|e| StepFailure { last_good_time: t, message: e.0 })?;
         let start = self.start_time;
         // Model time τ is FMU time τ + start: the ramp is a_x(t) + a_x'(t)·(τ + start − t).
         self.model
-            .advance(t + h - start, &|tau| a + slope * (tau + start - t))
+            .advance(t_end - start, &|tau| a + slope * (tau + start - t))
             .map_err(|e| StepFailure { last_good_time: e.time + start, message: e.to_string() })?;
         match &mut self.snapshots {
-            Some(s) => s.take(&self.model).map_err(|message| StepFailure { last_good_time: t + h, message }),
+            Some(s) => s.take(&self.model).map_err(|message| StepFailure { last_good_time: t_end, message }),
             None => Ok(()),
         }
     }
@@ -625,7 +625,7 @@ mod tests {
         let derivatives = Default::default();
         let inputs = Inputs { values: Values { table: &table, slots: &v }, derivatives: &derivatives };
         for k in 0..5 {
-            fmu.do_step(inputs, k as f64 * 0.01, 0.01).unwrap();
+            fmu.do_step(inputs, k as f64 * 0.01, (k + 1) as f64 * 0.01).unwrap();
         }
         // t = 0, 0.02, 0.04.
         assert_eq!(fmu.snapshots.as_ref().unwrap().series.len(), 3);

@@ -132,7 +132,8 @@ impl FmuModel for SupportFmu {
         Ok(SupportFmu { support })
     }
 
-    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure> {
+        let h = t_end - t;
         let (a, a_slope) = inputs.ramp(vr::A_G).map_err(|e| failure(t, e))?;
         let (f, f_slope) = inputs.ramp(vr::F_FLUID).map_err(|e| failure(t, e))?;
         // The loads at t are the values set now (a master may change a held input between steps).

@@ -1,6 +1,7 @@
 //! The library's result under the input semantics of a co-simulation master that holds each input
 //! sample over its communication step (what fmpy's `simulate_fmu` does without input derivatives):
-//! from t_k to t_k + (t_{k+1} − t_k) with a_x = a_k. The reference the Python tests compare the FMU to.
+//! from t_k to t_k + (t_{k+1} − t_k) with a_x = a_k, that end on the FMU's clock (whole nanoseconds,
+//! `slosh::clock`). The reference the Python tests compare the FMU to.
 //!
 //! `cargo run -p slosh_tank --example held_input_run -- SCENE.json INPUT.csv`
 //! INPUT.csv: a header line, then `t,a_x` rows [s, m/s²] at the communication points.
@@ -52,7 +53,8 @@ fn main() {
     println!("{}", row(&model));
     for w in samples.windows(2) {
         let ((t0, a), (t1, _)) = (w[0], w[1]);
-        model.advance(t0 + (t1 - t0), &|_| a).unwrap_or_else(|e| fail(e.to_string()));
+        // The end the FMU's clock makes of the master's t0 + h (slosh::clock).
+        model.advance(slosh::clock::snap(t0 + (t1 - t0)), &|_| a).unwrap_or_else(|e| fail(e.to_string()));
         println!("{}", row(&model));
     }
 }

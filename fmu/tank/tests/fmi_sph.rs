@@ -138,3 +138,52 @@ fn an_absurd_acceleration_under_delta_is_a_discard_not_an_abort() {
         assert!(fmu.outputs().iter().all(|v| v.is_finite()), "the outputs of the start");
     }
 }
+
+/// The model clock (slosh::clock): a master's rounding of its communication points does not reach
+/// the solver. Stepped with t_k = k·h and h_k = t_{k+1} − t_k (fmpy), with a running sum t += h (the
+/// FMI Compliance Checker), with whole nanoseconds converted to seconds (libcosim) and with
+/// t_k = k/100, the seed and delta schemes give bitwise the same outputs, and those of the library
+/// model advanced to k/100. They did not: the last sub-step took
+/// whatever time the master's rounding left (t_35 = 0.35000000000000003 against 0.35), and the flow
+/// carried the difference on.
+#[test]
+fn a_masters_rounding_of_its_times_does_not_reach_the_model() {
+    const STEPS: usize = 45;
+    let h = 0.01;
+    let lib = load();
+    let product: Vec<(f64, f64)> = (0..STEPS).map(|k| (k as f64 * h, (k + 1) as f64 * h - k as f64 * h)).collect();
+    let sum: Vec<(f64, f64)> = (0..STEPS).scan(0.0, |t, _| Some((std::mem::replace(t, *t + h), h))).collect();
+    let quotient: Vec<(f64, f64)> = (0..STEPS).map(|k| (k as f64 / 100.0, h)).collect();
+    let seconds = |ns: u64| ns as f64 / 1e9;
+    let nanoseconds: Vec<(f64, f64)> =
+        (0..STEPS as u64).map(|k| (seconds(k * 10_000_000), seconds(10_000_000))).collect();
+    assert!(product.iter().zip(&quotient).any(|(a, b)| a.0 + a.1 != b.0 + b.1), "the masters' times differ");
+    assert!(sum.iter().zip(&quotient).any(|(a, b)| a.0 != b.0));
+    for policy in [TimeStepPolicy::Fixed, TimeStepPolicy::Adaptive] {
+        let run = |points: &[(f64, f64)]| -> Vec<Vec<u64>> {
+            let fmu = start(&lib, &[], policy);
+            points
+                .iter()
+                .enumerate()
+                .map(|(k, &(t, step))| {
+                    // The same input at every point: the clock is under test, not the input.
+                    assert_eq!(fmu.set_real(&[vr::A_X], &[a_x(k as f64 / 100.0)]), OK);
+                    assert_eq!(fmu.do_step(t, step), OK, "{:?}", fmu.log());
+                    bits(&fmu.outputs())
+                })
+                .collect()
+        };
+        let reference = run(&quotient);
+        assert_eq!(run(&product), reference, "{policy:?}: t_k = k·h");
+        assert_eq!(run(&sum), reference, "{policy:?}: t += h");
+        assert_eq!(run(&nanoseconds), reference, "{policy:?}: whole nanoseconds");
+        let mut s = scene();
+        s.sph.time_step = policy;
+        let mut model = Model::new(&s).unwrap();
+        for (k, row) in reference.iter().enumerate() {
+            let a = a_x(k as f64 / 100.0);
+            model.advance((k + 1) as f64 / 100.0, &|_| a).unwrap();
+            assert_eq!(row, &library_outputs(&model), "{policy:?}, step {k}: the library on the grid");
+        }
+    }
+}

@@ -3,6 +3,7 @@
 mod common;
 
 use common::*;
+use slosh::clock::snap;
 use slosh::fmi::tank::{MAX_PROBES, vr};
 use slosh::scene::Method;
 use slosh::{Model, Scene, TankModel};
@@ -46,7 +47,8 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 /// Held input, then ramped input (with derivatives): every output bitwise the library's, stepped with
-/// the same input semantics.
+/// the same input semantics on the FMU's clock (the master here adds H up, off the nanosecond grid
+/// by rounding from t = 0.3 on).
 #[test]
 fn outputs_are_the_library_results_bitwise() {
     let lib = load();
@@ -62,13 +64,13 @@ fn outputs_are_the_library_results_bitwise() {
             assert_eq!(fmu.set_input_derivative(vr::A_X, slope), OK, "{:?}", fmu.log());
         }
         assert_eq!(fmu.do_step(t, H), OK, "{:?}", fmu.log());
-        let t0 = t;
-        model.advance(t0 + H, &|tau| a + slope * (tau - t0)).unwrap();
+        let t0 = snap(t);
+        model.advance(snap(t + H), &|tau| a + slope * (tau - t0)).unwrap();
         t += H;
         assert_eq!(bits(&fmu.outputs()), bits(&library_outputs(&model)), "step {k}");
     }
     let (s, last) = fmu.real_status(2);
-    assert_eq!((s, last), (OK, t), "fmi2LastSuccessfulTime");
+    assert_eq!((s, last), (OK, snap(t)), "fmi2LastSuccessfulTime");
 }
 
 #[test]
@@ -133,7 +135,7 @@ fn instances_in_threads_keep_their_own_results() {
                     let (t, a) = (k as f64 * H, excitation(k as f64 * H));
                     assert_eq!(fmu.set_real(&[vr::A_X], &[a]), OK);
                     assert_eq!(fmu.do_step(t, H), OK);
-                    model.advance(t + H, &|_| a).unwrap();
+                    model.advance(snap(t + H), &|_| a).unwrap();
                     assert_eq!(bits(&fmu.outputs()), bits(&library_outputs(&model)), "fill {fill}, step {k}");
                 }
             })
