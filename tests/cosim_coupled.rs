@@ -293,3 +293,20 @@ fn the_results_header_names_the_variables_unless_units_are_asked_for() {
     let names = RunOptions { header: Some(Header::Names), ..RunOptions::default() };
     assert_eq!(first(&names, "header = \"units\"\n"), plain);
 }
+
+/// The tank and its support form an algebraic loop, as the FMUs now declare their direct
+/// feedthrough (the support's a_tank follows F_fluid, the tank's net force a_x): the master names
+/// its connections (and notes it when an explicit algorithm lags it). A chain without a way back is
+/// none. (The FMUs declared no direct dependency: no loop could be seen.)
+#[test]
+fn the_tank_on_its_support_is_an_algebraic_loop() {
+    let dir = scratch("loop");
+    let coupled = system_file(dir.path(), &system("jacobi", 0.01, 0.1, &support(5000.0, 0.4, 0.02), 3, HARMONIC));
+    let system = slosh::cosim::system::System::load(&coupled).unwrap();
+    assert_eq!(system.algebraic_loop, ["support.a_tank → tank.a_x", "tank.force_net_x → support.F_fluid"]);
+    let chain = system_file(
+        dir.path(),
+        "stop = 0.1\nstep = 0.01\n[[fmu]]\nname = \"support\"\npath = \"{support}\"\n[[fmu]]\nname = \"tank\"\npath = \"{tank}\"\n[[connection]]\nfrom = \"support.a_tank\"\nto = \"tank.a_x\"\n",
+    );
+    assert!(slosh::cosim::system::System::load(&chain).unwrap().algebraic_loop.is_empty());
+}

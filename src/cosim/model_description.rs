@@ -1,7 +1,8 @@
 //! `modelDescription.xml` of an FMI 2.0 co-simulation FMU, read with quick-xml + serde: the model's
 //! attributes, the co-simulation capabilities, units, type definitions, the default experiment and
 //! every scalar variable (Real, Integer, Boolean, String, Enumeration) with causality, variability,
-//! initial and start. Elements the master does not use (ModelStructure, annotations) are skipped.
+//! initial and start, and the outputs' direct dependencies on inputs (ModelStructure). Elements the
+//! master does not use (annotations) are skipped.
 
 use serde::Deserialize;
 use std::path::Path;
@@ -121,6 +122,10 @@ pub struct ScalarVariable {
     pub variability: Variability,
     pub initial: Option<Initial>,
     pub kind: VariableType,
+    /// An output's direct dependencies, as ModelStructure/Outputs declares them: the positions (in
+    /// `variables`) of the variables its value at a communication point follows; `None` where the
+    /// description does not say (FMI 2.0: then it depends on all inputs).
+    pub dependencies: Option<Vec<usize>>,
 }
 
 /// A `Unit` with its SI base-unit exponents (kg, m, s, A, K, mol, cd, rad), factor and offset.
@@ -217,6 +222,17 @@ impl ModelDescription {
     pub fn with_causality(&self, c: Causality) -> impl Iterator<Item = &ScalarVariable> {
         self.variables.iter().filter(move |v| v.causality == c)
     }
+
+    /// Whether output `output` depends directly on input `input` (both by name): as declared, or
+    /// when no dependencies are declared.
+    pub fn feeds_through(&self, input: &str, output: &str) -> bool {
+        let (Some(i), Some(o)) =
+            (self.variables.iter().position(|v| v.name == input), self.variables.iter().find(|v| v.name == output))
+        else {
+            return false;
+        };
+        o.dependencies.as_ref().is_none_or(|d| d.contains(&i))
+    }
 }
 
 /// serde's "missing field `@guid`" reads better as "missing attribute guid".
@@ -260,6 +276,28 @@ mod raw {
         default_experiment: Option<DefaultExperiment>,
         #[serde(rename = "ModelVariables")]
         model_variables: Option<ModelVariables>,
+        #[serde(rename = "ModelStructure")]
+        model_structure: Option<ModelStructure>,
+    }
+
+    #[derive(Deserialize)]
+    struct ModelStructure {
+        #[serde(rename = "Outputs")]
+        outputs: Option<Unknowns>,
+    }
+
+    #[derive(Deserialize)]
+    struct Unknowns {
+        #[serde(rename = "Unknown", default)]
+        unknowns: Vec<Unknown>,
+    }
+
+    #[derive(Deserialize)]
+    struct Unknown {
+        #[serde(rename = "@index")]
+        index: usize,
+        #[serde(rename = "@dependencies")]
+        dependencies: Option<String>,
     }
 
     #[derive(Deserialize)]
@@ -435,6 +473,29 @@ mod raw {
                 }
                 variables.push(v.into_variable(&types)?);
             }
+            let n = variables.len();
+            let unknowns = self.model_structure.and_then(|m| m.outputs).map(|o| o.unknowns).unwrap_or_default();
+            for u in unknowns {
+                let at = |i: usize| format!("ModelStructure/Outputs/Unknown index = {i}");
+                if !(1..=n).contains(&u.index) {
+                    return Err(format!("{}: there are {n} ScalarVariables", at(u.index)));
+                }
+                let dependencies = u
+                    .dependencies
+                    .map(|d| {
+                        d.split_whitespace()
+                            .map(|k| match k.parse::<usize>() {
+                                Ok(k) if (1..=n).contains(&k) => Ok(k - 1),
+                                _ => Err(format!(
+                                    "{}: dependencies holds `{k}`, not the index of a ScalarVariable (1 to {n})",
+                                    at(u.index)
+                                )),
+                            })
+                            .collect::<Result<Vec<_>, _>>()
+                    })
+                    .transpose()?;
+                variables[u.index - 1].dependencies = dependencies;
+            }
             Ok(ModelDescription {
                 fmi_version: self.fmi_version,
                 model_name: self.model_name,
@@ -525,6 +586,7 @@ mod raw {
                 variability,
                 initial: self.initial,
                 kind,
+                dependencies: None,
             })
         }
     }
@@ -550,6 +612,7 @@ mod tests {
             k => panic!("{k:?}"),
         }
         assert_eq!(d.variable("force_net_x").unwrap().causality, Causality::Output);
+        assert!(d.feeds_through("a_x", "force_impulsive") && !d.feeds_through("a_x", "force_convective"));
         assert!(d.units.iter().any(|u| u.name == "N" && u.exponents[..3] == [1, 1, -2]));
     }
 
@@ -579,6 +642,19 @@ mod tests {
         assert_eq!(d.variables[2].variability, Variability::Discrete);
         assert!(matches!(&kinds[4], VariableType::Enumeration { start: Some(2), items, .. } if items.len() == 2));
         assert!(!d.co_simulation.can_interpolate_inputs && d.co_simulation.can_get_and_set_fmu_state);
+        // x declares no dependencies: it depends on every input.
+        assert_eq!(d.variables[0].dependencies, None);
+        assert!(d.feeds_through("b", "x"));
+        let d = ModelDescription::parse(
+            &MINIMAL.replace(r#"<Unknown index="1"/>"#, r#"<Unknown index="1" dependencies="3"/>"#),
+        )
+        .unwrap();
+        assert_eq!(d.variables[0].dependencies, Some(vec![2]));
+        let e = ModelDescription::parse(
+            &MINIMAL.replace(r#"<Unknown index="1"/>"#, r#"<Unknown index="1" dependencies="9"/>"#),
+        )
+        .unwrap_err();
+        assert!(e.contains("Unknown index = 1: dependencies holds `9`"), "{e}");
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::algorithm::{Coupling, StepError};
 use super::fmu::FmuError;
 use super::model_description::BaseType;
 use super::source::same_time;
-use super::system::{Probe, StartValue, System, SystemError};
+use super::system::{Algorithm, Probe, StartValue, System, SystemError};
 use crate::model::Channel;
 use crate::output::WriteError;
 use crate::output::csv::{Header, Naming, ResultsWriter};
@@ -229,6 +229,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         plot: plot_path,
         header,
         inputs,
+        algebraic_loop,
     } = system;
     // The keys are the options' where they replace the file's (and in a run of one FMU).
     let results_key = if options.results.is_some() { "--out" } else { "output.file" };
@@ -239,6 +240,15 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         std::iter::once((results_key, results.as_path())).chain(plot_path.as_deref().map(|p| (plot_key, p))).collect();
     let inputs: Vec<(&str, &Path)> = inputs.iter().map(|(k, p)| (k.as_str(), p.as_path())).collect();
     crate::output::distinct::check(&outputs, &inputs).map_err(CosimError::Outputs)?;
+    if !algebraic_loop.is_empty() && algorithm != Algorithm::Iterative {
+        eprintln!(
+            "note: an algebraic loop ({}: each output depends directly on the input before it, as the FMUs \
+             declare): \"{}\" lags it by a step, which is stable only while the loop's gain stays below 1 \
+             (a tank's impulsive liquid mass below its support's mass); algorithm = \"iterative\" solves it",
+            algebraic_loop.join(", "),
+            algorithm.name()
+        );
+    }
     // Instantiate and initialise.
     let mut instances = Vec::with_capacity(nodes.len());
     for n in &nodes {

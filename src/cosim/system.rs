@@ -73,6 +73,17 @@ pub enum Algorithm {
     Iterative,
 }
 
+impl Algorithm {
+    /// The name a system file gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Jacobi => "jacobi",
+            Algorithm::GaussSeidel => "gauss-seidel",
+            Algorithm::Iterative => "iterative",
+        }
+    }
+}
+
 /// Settings of the iterative algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -256,6 +267,36 @@ pub struct System {
     /// The files the run reads, each with the key that names it (`fmu.tank.path`,
     /// `source[0].record`, the system file): no output may be one of them.
     pub inputs: Vec<(String, PathBuf)>,
+    /// The labels of the connections on an algebraic loop ([`algebraic_loops`]).
+    pub algebraic_loop: Vec<String>,
+}
+
+/// The connections that lie on an algebraic loop: going round, each output depends directly on the
+/// input before it (as the FMUs declare it, or declare nothing), so that the values at a
+/// communication point depend on themselves — the added mass of a tank on its support is one. An
+/// explicit algorithm lags such a loop by a step; only an iterative one solves it.
+fn algebraic_loops(nodes: &[Node], connections: &[Connection], names: &[(String, String)]) -> Vec<String> {
+    // Connection d leads on to connection e when e leaves the instance d enters, from an output that
+    // depends directly on d's input.
+    let leads = |d: usize, e: usize| {
+        let (to, from) = (connections[d].to.instance, connections[e].from.instance);
+        to == from && nodes[to].fmu.description.feeds_through(&names[d].1, &names[e].0)
+    };
+    let on_loop = |c: usize| {
+        let (mut seen, mut stack) = (vec![false; connections.len()], vec![c]);
+        while let Some(d) = stack.pop() {
+            for e in (0..connections.len()).filter(|&e| leads(d, e)) {
+                if e == c {
+                    return true;
+                }
+                if !std::mem::replace(&mut seen[e], true) {
+                    stack.push(e);
+                }
+            }
+        }
+        false
+    };
+    (0..connections.len()).filter(|&c| on_loop(c)).map(|c| connections[c].label.clone()).collect()
 }
 
 struct Resolver<'a> {
@@ -475,6 +516,8 @@ impl System {
             Ok(())
         };
         let mut connections = Vec::new();
+        // Per connection, the names of its output and input.
+        let mut connected = Vec::new();
         for (i, c) in spec.connections.iter().enumerate() {
             let (fk, tk) = (format!("connection[{i}].from"), format!("connection[{i}].to"));
             let (fi, fv) = lookup(&nodes, &c.from).map_err(|m| r.err(&fk, m))?;
@@ -498,6 +541,7 @@ impl System {
                 to,
                 label: format!("{} → {}", c.from, c.to),
             });
+            connected.push((fv.name.clone(), tv.name.clone()));
         }
         let mut sources = Vec::new();
         for (i, s) in spec.sources.into_iter().enumerate() {
@@ -635,6 +679,7 @@ impl System {
             probes.push(Probe { port: Port { instance: i, vr: v.value_reference }, base: v.kind.base(), column, unit });
         }
         let results = r.path(spec.output.file.as_deref().unwrap_or(Path::new("results.csv")));
+        let algebraic_loop = algebraic_loops(&nodes, &connections, &connected);
         Ok(System {
             start: spec.start,
             stop: spec.stop,
@@ -649,6 +694,7 @@ impl System {
             plot: spec.output.plot.map(|p| r.path(&p)),
             header: spec.output.header.unwrap_or(Header::Names),
             inputs,
+            algebraic_loop,
         })
     }
 }

@@ -2,7 +2,7 @@
 //! [`ModelInfo`] — never hand-edited, so the XML and the binary cannot drift apart.
 
 use super::model::ModelInfo;
-use super::variables::{Causality, Enumeration, Kind, Variable};
+use super::variables::{BaseType, Causality, Enumeration, Kind, Variable};
 use std::fmt::Write;
 
 /// The log categories, named as FMI 2.0 suggests: a message's category follows from its status.
@@ -209,24 +209,32 @@ fn xml_with_guid(info: &ModelInfo, guid: &str) -> Result<String, UnknownUnit> {
     }
     let _ = writeln!(x, "  </ModelVariables>");
 
-    // Outputs are computed from the state at the communication point, not from the inputs set there:
-    // no direct feedthrough, hence empty dependencies.
-    let outputs: Vec<usize> = info
+    // Each output depends directly on the inputs it declares (their 1-based indices), on none else.
+    let index = |vr: u32| {
+        info.variables
+            .iter()
+            .position(|v| v.causality == Causality::Input && v.kind.base() == BaseType::Real && v.vr == vr)
+    };
+    let outputs: Vec<(usize, String)> = info
         .variables
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| i + 1)
+        .map(|(i, v)| {
+            let inputs: Vec<String> =
+                v.depends_on.iter().filter_map(|&vr| index(vr)).map(|j| (j + 1).to_string()).collect();
+            (i + 1, inputs.join(" "))
+        })
         .collect();
     let _ = writeln!(x, "  <ModelStructure>");
     if !outputs.is_empty() {
         let _ = writeln!(x, "    <Outputs>");
-        for i in &outputs {
-            let _ = writeln!(x, r#"      <Unknown index="{i}" dependencies=""/>"#);
+        for (i, dependencies) in &outputs {
+            let _ = writeln!(x, r#"      <Unknown index="{i}" dependencies="{dependencies}"/>"#);
         }
         let _ = writeln!(x, "    </Outputs>");
         let _ = writeln!(x, "    <InitialUnknowns>");
-        for i in &outputs {
+        for (i, _) in &outputs {
             let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
         }
         let _ = writeln!(x, "    </InitialUnknowns>");
@@ -251,8 +259,10 @@ stopTime given to fmi2SetupExperiment (as FMI 2.0 requires), up to the same roun
 <li>Inputs are held constant over a step at the value set at its start, unless the master gives a first
 derivative with fmi2SetRealInputDerivatives (order 1, <code>canInterpolateInputs</code>): the input is then the
 ramp u(t) + u'(t)&middot;(&tau; &minus; t). Derivatives apply to the step that follows them only.</li>
-<li>Outputs are computed from the state at the communication point; they do not change when an input is
-set (no direct feedthrough: <code>dependencies=""</code>).</li>
+<li>An output that depends directly on an input declares it (<code>dependencies</code> in ModelStructure, direct
+feedthrough) and follows it: set the input at a communication point and the output read there is computed from
+the value set (the state is not stepped; the next step starts from it as before). The other outputs follow the
+state alone (<code>dependencies=""</code>).</li>
 <li>Parameters are fixed: settable only before fmi2ExitInitializationMode.</li>
 <li>The state machine of the standard is enforced. A call in the wrong state, an unknown value reference, a
 null pointer or a non-finite or out-of-range value is fmi2Error with the reason logged; after fmi2Error the
@@ -347,6 +357,14 @@ mod tests {
         assert_eq!(x.matches(r#"<Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>"#).count(), 1, "{x}");
         assert!(x.contains(r#"<Integer min="0" max="4" start="2"/>"#), "{x}");
         assert!(x.contains(r#"<Unknown index="2" dependencies=""/>"#), "{x}");
+        // A direct feedthrough names the input's index.
+        let x = model_description_xml(&info(vec![
+            Variable::parameter("n", 2, Kind::Integer { min: None, max: None }, Value::Integer(2), ""),
+            Variable::input("u", 0, "m", 0.0, ""),
+            Variable::output("y", 1, "m", "").depending_on(&[0]),
+        ]))
+        .unwrap();
+        assert!(x.contains(r#"<Unknown index="3" dependencies="2"/>"#), "{x}");
     }
 
     #[test]

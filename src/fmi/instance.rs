@@ -78,6 +78,10 @@ pub struct State<M> {
     derivatives: BTreeMap<ValueRef, f64>,
     /// The model, once built from the current parameters.
     model: Option<M>,
+    /// Inputs were set since the outputs were computed: the outputs that depend on them directly are
+    /// computed anew before they are read.
+    #[serde(default)]
+    inputs_set: bool,
 }
 
 /// The serialised form of a state: tied to the GUID so that a state of another FMU is refused, and
@@ -158,6 +162,7 @@ impl<M: FmuModel> Instance<M> {
             values: table.start_values(),
             derivatives: BTreeMap::new(),
             model: None,
+            inputs_set: false,
         }
     }
 
@@ -316,9 +321,11 @@ impl<M: FmuModel> Instance<M> {
             check_value(v, &value).map_err(|e| Failure::error(format!("{} = {}: {e}", v.name, value.to_xml())))?;
             checked.push((i, value));
         }
+        let inputs = checked.iter().any(|(i, _)| self.table.variables()[*i].causality == Causality::Input);
         for (i, value) in checked {
             self.state.values[i] = value;
         }
+        self.state.inputs_set |= inputs;
         if self.state.phase != StepComplete {
             // Parameters or start inputs changed: the model is rebuilt from them when needed.
             self.state.model = None;
@@ -329,12 +336,34 @@ impl<M: FmuModel> Instance<M> {
     pub fn get(&mut self, base: BaseType, vrs: &[ValueRef]) -> Result<Vec<Value>, Failure> {
         self.require(READABLE)?;
         let indices = vrs.iter().map(|&vr| self.lookup(base, vr, Access::Get)).collect::<Result<Vec<_>, _>>()?;
-        if self.state.phase == InitializationMode
-            && indices.iter().any(|&i| self.table.variables()[i].causality == Causality::Output)
-        {
+        let outputs = indices.iter().any(|&i| self.table.variables()[i].causality == Causality::Output);
+        if self.state.phase == InitializationMode && outputs {
             self.ensure_model()?;
         }
+        if self.state.phase == StepComplete && outputs && self.state.inputs_set {
+            self.feed_through()?;
+        }
         Ok(indices.into_iter().map(|i| self.state.values[i].clone()).collect())
+    }
+
+    /// The outputs computed anew from the inputs set at the current communication point (direct
+    /// feedthrough); if they would not be finite, the call fails and the model stays as it was.
+    fn feed_through(&mut self) -> Result<(), Failure> {
+        let before = self.state.model.clone();
+        let State { model, values, derivatives, .. } = &mut self.state;
+        let inputs = Inputs { values: Values { table: &self.table, slots: values }, derivatives };
+        if let Some(m) = model {
+            m.feed_through(inputs).map_err(|e| Failure::error(e.0))?;
+        }
+        if let Err(f) = self.update_outputs() {
+            self.state.model = before;
+            return Err(Failure::error(format!(
+                "the outputs for the inputs set at t = {} s: {}",
+                self.state.time, f.message
+            )));
+        }
+        self.state.inputs_set = false;
+        Ok(())
     }
 
     /// Keeps C copies of strings returned to the master until the next fmi2GetString.
@@ -404,8 +433,10 @@ impl<M: FmuModel> Instance<M> {
             Some(m) => m.do_step(inputs, now, end),
             None => return Err(Failure::error("internal error: no model after initialisation")),
         };
-        // Derivatives are those at this communication point: the next step holds unless given new ones.
+        // Derivatives are those at this communication point: the next step holds unless given new ones;
+        // the outputs are those of the step's end.
         self.state.derivatives.clear();
+        self.state.inputs_set = false;
         match result {
             Ok(()) => {
                 self.state.time = end;
@@ -551,6 +582,9 @@ mod tests {
         }
         fn outputs(&self) -> Vec<f64> {
             vec![self.x]
+        }
+        fn feed_through(&mut self, _: Inputs<'_>) -> Result<(), ModelError> {
+            Ok(())
         }
     }
 

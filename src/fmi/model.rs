@@ -86,6 +86,10 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
     fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure>;
     /// The values of the outputs, in the order they appear in the table.
     fn outputs(&self) -> Vec<f64>;
+    /// The inputs were set anew at the current communication point: take their values (`ramp(vr).0`)
+    /// for the outputs that depend on them directly (the variables' `depends_on`), without stepping,
+    /// so that the next step starts from the same state as without the call.
+    fn feed_through(&mut self, inputs: Inputs<'_>) -> Result<(), ModelError>;
     /// What the shim reports after a successful step as fmi2Warning, if anything: a condition the
     /// model reports once, such as having left its range of validity.
     fn step_note(&mut self) -> Option<String> {

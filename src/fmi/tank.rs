@@ -260,9 +260,29 @@ fn variables() -> Vec<Variable> {
         ));
     }
     for (k, c) in Outputs::channels(MAX_PROBES).into_iter().enumerate() {
-        v.push(Variable::output(c.name, vr::OUTPUTS + k as ValueRef, c.unit, c.description));
+        let feedthrough = if follows_a_x(&c.name) { &[vr::A_X][..] } else { &[] };
+        v.push(Variable::output(c.name, vr::OUTPUTS + k as ValueRef, c.unit, c.description).depending_on(feedthrough));
     }
     v
+}
+
+/// Whether the output channel `name` depends directly on a_x under some method: the elevations (the
+/// linear model's quasi-static tilt, the SPH surface's slope at the walls), and the loads, through the
+/// impulsive pressure −ρ a_x (x − L/2) (linear, nonlinear) or the ghosts' hydrostatic pressure under
+/// the body force (SPH). The convective force and the diagnostics follow the state alone.
+fn follows_a_x(name: &str) -> bool {
+    name.starts_with("eta_")
+        || matches!(
+            name,
+            "force_left"
+                | "force_right"
+                | "force_roof"
+                | "force_bottom"
+                | "force_net_x"
+                | "force_impulsive"
+                | "moment_base"
+                | "roof_pressure_max"
+        )
 }
 
 const DOCUMENTATION: &str = r#"
@@ -311,8 +331,9 @@ last good state; a step whose outputs would not be finite is undone, with fmi2Di
 longer than a day of simulated time (86400 s) is refused the same way, before any work.</li>
 <li>The step in which the linear model's wave first reaches the roof, or a wall's surface the bottom, returns
 fmi2Warning and logs it (once; the model runs on): from there on its outputs are not the liquid's.</li>
-<li>Outputs at a communication point are those of the state reached with the input of the step just taken:
-the impulsive force reflects a_x of that step, not a value set afterwards.</li>
+<li>The elevations and the loads depend directly on <code>a_x</code> (the impulsive pressure, the surface's slope
+at the walls) and declare it: set <code>a_x</code> at a communication point and they follow it there, the state
+unchanged. The convective force and the diagnostics follow the state alone.</li>
 </ul>
 "#;
 
@@ -445,6 +466,12 @@ impl FmuModel for TankFmu {
         let mut o = self.model.outputs();
         o.eta_probes.resize(MAX_PROBES, 0.0);
         o.values()
+    }
+
+    fn feed_through(&mut self, inputs: Inputs<'_>) -> Result<(), ModelError> {
+        let a = inputs.ramp(vr::A_X)?.0;
+        let now = self.model.time();
+        self.model.advance(now, &|_| a).map_err(|e| ModelError(format!("a_x = {a}: {e}")))
     }
 
     fn setup_note(&self) -> Option<SetupNote> {
@@ -607,6 +634,64 @@ mod tests {
         let derivatives = Default::default();
         fmu.do_step(Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives }, 0.0, 1e-9).unwrap();
         assert!((impulsive(&fmu) / at_start - 1.0).abs() < 1e-6, "{} against {at_start}", impulsive(&fmu));
+    }
+
+    /// Direct feedthrough, declared exactly: under each method, setting a_x after a few steps (the
+    /// linear surface near the roof, the SPH liquid on it, the nonlinear model at its last good state)
+    /// changes only outputs declared to depend on it, and each declared one changes under some
+    /// method. (No output declared a dependency, while the impulsive force is −m_imp a_x.)
+    #[test]
+    fn outputs_that_follow_a_x_are_declared_and_follow_it() {
+        let (t, mut v) = start_values();
+        for (name, value) in [("probe_count", Value::Integer(4)), ("sph.nx", Value::Integer(20))] {
+            set(&t, &mut v, name, value);
+        }
+        set(&t, &mut v, "tank.height", Value::Real(2.3));
+        set(&t, &mut v, "a_x", Value::Real(6.0));
+        let names: Vec<String> = Outputs::channels(MAX_PROBES).into_iter().map(|c| c.name).collect();
+        let declared: Vec<&str> =
+            t.variables().iter().filter(|var| var.depends_on == [vr::A_X]).map(|var| var.name.as_str()).collect();
+        let mut followed = std::collections::BTreeSet::new();
+        for method in [Method::Linear, Method::Nonlinear, Method::Seed, Method::Delta] {
+            let mut v = v.clone();
+            set(&t, &mut v, "method", Value::Integer(item(&method)));
+            let mut fmu = TankFmu::initialize(Values { table: &t, slots: &v }, Experiment::default()).unwrap();
+            let derivatives = Default::default();
+            for k in 0..60 {
+                let inputs = Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives };
+                if fmu.do_step(inputs, k as f64 / 100.0, (k + 1) as f64 / 100.0).is_err() {
+                    break;
+                }
+            }
+            let (before, mut stepped) = (fmu.outputs(), fmu.clone());
+            set(&t, &mut v, "a_x", Value::Real(-3.0));
+            fmu.feed_through(Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives }).unwrap();
+            let changed: Vec<&str> = names
+                .iter()
+                .zip(before.iter().zip(fmu.outputs()))
+                .filter(|(_, (a, b))| **a != *b)
+                .map(|(n, _)| n.as_str())
+                .collect();
+            assert!(
+                changed.iter().all(|n| declared.contains(n)),
+                "{}: {changed:?} against {declared:?}",
+                method.name()
+            );
+            followed.extend(changed);
+            // The state is not stepped: the next step is the one taken without the call.
+            let inputs = Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives };
+            let (now, next) = (fmu.model.time(), fmu.model.time() + 0.01);
+            if fmu.do_step(inputs, now, next).is_ok() {
+                stepped.do_step(inputs, now, next).unwrap();
+                let bits = |o: Vec<f64>| o.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(fmu.outputs()), bits(stepped.outputs()), "{}", method.name());
+            }
+        }
+        assert_eq!(followed.into_iter().collect::<Vec<_>>(), {
+            let mut d = declared.clone();
+            d.sort();
+            d
+        });
     }
 
     /// Particle snapshots: one at the start and one per interval, into the folder; refused for the

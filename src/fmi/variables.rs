@@ -156,6 +156,9 @@ pub struct Variable {
     pub start: Option<Value>,
     /// Meaning, unit and sign convention, for the XML and the documentation.
     pub description: String,
+    /// An output's direct feedthrough: the value references of the Real inputs whose value at a
+    /// communication point it follows (declared as the output's `dependencies` in ModelStructure).
+    pub depends_on: Vec<ValueRef>,
 }
 
 impl Variable {
@@ -189,6 +192,7 @@ impl Variable {
             kind,
             start: Some(start),
             description: description.into(),
+            depends_on: Vec::new(),
         }
     }
 
@@ -207,6 +211,7 @@ impl Variable {
             kind: Kind::Real { unit, min: None, max: None },
             start: Some(Value::Real(start)),
             description: description.into(),
+            depends_on: Vec::new(),
         }
     }
 
@@ -219,7 +224,16 @@ impl Variable {
             kind: Kind::Real { unit, min: None, max: None },
             start: None,
             description: description.into(),
+            depends_on: Vec::new(),
         }
+    }
+}
+
+impl Variable {
+    /// This output, depending directly on the Real inputs `inputs`: set one of them at a
+    /// communication point and the output read there follows it.
+    pub fn depending_on(self, inputs: &[ValueRef]) -> Variable {
+        Variable { depends_on: inputs.to_vec(), ..self }
     }
 }
 
@@ -248,6 +262,19 @@ impl Table {
             }
             if index.insert((v.kind.base(), v.vr), i).is_some() {
                 return Err(TableError(format!("{} value reference {} is used twice", v.kind.base().as_str(), v.vr)));
+            }
+            if !v.depends_on.is_empty() && v.causality != Causality::Output {
+                return Err(TableError(format!("{} is not an output but declares dependencies", v.name)));
+            }
+            if let Some(vr) = v.depends_on.iter().find(|&&vr| {
+                !variables
+                    .iter()
+                    .any(|i| i.causality == Causality::Input && i.kind.base() == BaseType::Real && i.vr == vr)
+            }) {
+                return Err(TableError(format!(
+                    "output {} depends on Real value reference {vr}, which is no Real input",
+                    v.name
+                )));
             }
             match (&v.start, v.causality) {
                 (None, Causality::Output) => {}

@@ -72,8 +72,9 @@ fn variables() -> Vec<Variable> {
             "a_tank",
             vr::A_TANK,
             "m/s2",
-            "Absolute horizontal acceleration of the tank base a_g + u'' (the tank FMU's a_x)",
-        ),
+            "Absolute horizontal acceleration of the tank base a_g + u'' = (F_fluid - c u' - k u)/m (the tank FMU's a_x)",
+        )
+        .depending_on(&[vr::F_FLUID]),
         Variable::output("u", vr::U, "m", "Displacement of the tank base relative to the ground, +x to the right"),
         Variable::output("v", vr::V, "m/s", "Velocity of the tank base relative to the ground"),
         Variable::output("base_shear", vr::BASE_SHEAR, "N", "Shear force k u + c u' the support carries to the ground"),
@@ -91,9 +92,9 @@ tank FMU's <code>a_x</code>); <code>base_shear</code> = k u + c u̇.</p>
 <p>Each step is integrated exactly for loads varying linearly over the step (Nigam–Jennings recurrence), for any
 step length: with held inputs the loads are constant over the step, with input derivatives
 (fmi2SetRealInputDerivatives) they are the ramps u(t) + u'(t)(τ − t). Outputs at a communication point use the
-input values at its end (the ramp's end value, or the held value): the support has direct feedthrough from
-F_fluid to a_tank, which a master resolves by iterating (or accepts a one-step lag with explicit coupling; see
-the master's documentation for when that is stable).</p>
+input values at its end (the ramp's end value, or the held value), and those set at it: the support has direct
+feedthrough from F_fluid to a_tank (declared in ModelStructure), which a master resolves by iterating (or accepts a
+one-step lag with explicit coupling; see the master's documentation for when that is stable).</p>
 "#;
 
 /// The support model as an FMU.
@@ -148,12 +149,17 @@ impl FmuModel for SupportFmu {
         let o = self.support.outputs();
         vec![o.a_tank, o.u, o.v, o.base_shear]
     }
+
+    fn feed_through(&mut self, inputs: Inputs<'_>) -> Result<(), ModelError> {
+        (self.support.a_g, self.support.force) = (inputs.ramp(vr::A_G)?.0, inputs.ramp(vr::F_FLUID)?.0);
+        Ok(())
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::variables::Table;
+    use crate::fmi::variables::{BaseType, Table, Value};
 
     #[test]
     fn table_is_valid_and_the_start_values_build_the_default_support() {
@@ -165,13 +171,10 @@ mod tests {
         assert_eq!(m.outputs().len(), t.real_outputs().count());
     }
 
-    /// A ground acceleration that overflows the response is the shim's to catch: the step is undone
-    /// (fmi2Discard) and the support stays where it was, its outputs finite.
-    #[test]
-    fn a_step_to_a_response_that_is_not_finite_is_undone() {
+    /// An instance stepped once, from t = 0 to 0.01 s under a_g = 1 m/s².
+    fn stepped_once() -> crate::fmi::instance::Instance<SupportFmu> {
         use crate::fmi::instance::Instance;
         use crate::fmi::logger::Logger;
-        use crate::fmi::variables::{BaseType, Value};
         let guid = crate::fmi::description::guid(&SupportFmu::info()).unwrap();
         let mut i = Instance::<SupportFmu>::new(Logger::new(None, std::ptr::null_mut(), "s", false), &guid)
             .unwrap_or_else(|(_, e)| panic!("{e}"));
@@ -179,6 +182,37 @@ mod tests {
         i.exit_initialization().unwrap();
         i.set(BaseType::Real, &[vr::A_G], vec![Value::Real(1.0)]).unwrap();
         i.do_step(0.0, 0.01).unwrap();
+        i
+    }
+
+    /// a_tank = (F_fluid − c u̇ − k u)/m follows F_fluid set at a communication point (direct
+    /// feedthrough, declared), u and v do not; the step after is the one taken without the read.
+    #[test]
+    fn a_tank_follows_the_force_set_at_a_communication_point() {
+        let (mut reader, mut other) = (stepped_once(), stepped_once());
+        let read = |i: &mut crate::fmi::instance::Instance<SupportFmu>| {
+            i.get(BaseType::Real, &[vr::A_TANK, vr::U, vr::V]).unwrap()
+        };
+        let before = read(&mut reader);
+        let force = Value::Real(5000.0);
+        reader.set(BaseType::Real, &[vr::F_FLUID], vec![force.clone()]).unwrap();
+        let after = read(&mut reader);
+        let real = |v: &Value| if let Value::Real(x) = v { *x } else { unreachable!() };
+        let mass = SupportParameters::default().mass;
+        assert_eq!(real(&after[0]), real(&before[0]) + 5000.0 / mass);
+        assert_eq!(after[1..], before[1..]);
+        other.set(BaseType::Real, &[vr::F_FLUID], vec![force]).unwrap();
+        for i in [&mut reader, &mut other] {
+            i.do_step(0.01, 0.01).unwrap();
+        }
+        assert_eq!(read(&mut reader), read(&mut other));
+    }
+
+    /// A ground acceleration that overflows the response is the shim's to catch: the step is undone
+    /// (fmi2Discard) and the support stays where it was, its outputs finite.
+    #[test]
+    fn a_step_to_a_response_that_is_not_finite_is_undone() {
+        let mut i = stepped_once();
         let u = i.get(BaseType::Real, &[vr::U]).unwrap();
         i.set(BaseType::Real, &[vr::A_G], vec![Value::Real(1e308)]).unwrap();
         let f = i.do_step(0.01, 1e3).unwrap_err();
@@ -211,7 +245,7 @@ mod tests {
             let crate::fmi::variables::Kind::Real { min, max, .. } = v.kind else { continue };
             for bound in min.into_iter().chain(max) {
                 let mut slots = table.start_values();
-                slots[i] = crate::fmi::variables::Value::Real(bound);
+                slots[i] = Value::Real(bound);
                 let values = Values { table: &table, slots: &slots };
                 let e = SupportFmu::initialize(values, Experiment::default()).err();
                 assert_eq!(e, None, "{} = {bound:?}", v.name);

@@ -14,6 +14,9 @@ import sys
 import sysconfig
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
+import fmpy_coupled  # noqa: E402
+
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
@@ -48,10 +51,13 @@ def libpython():
     return str(path)
 
 
-def master(fmu, tmp_path, stop, step, input=None, params=()):
-    """Runs `slosh cosim FMU` and returns (its result as fmpy reads a cross-check CSV, stderr)."""
+def master(fmu, tmp_path, stop=None, step=None, input=None, params=()):
+    """Runs `slosh cosim FMU` (or a system file, `stop` None) and returns (its result as fmpy reads a
+    cross-check CSV, stderr)."""
     out = tmp_path / "master.csv"
-    args = [str(fmu), "--stop", str(stop), "--step", str(step), "--out", str(out), "--quiet"]
+    args = [str(fmu), "--out", str(out), "--quiet"]
+    if stop is not None:
+        args += ["--stop", str(stop), "--step", str(step)]
     if input is not None:
         args += ["--input", str(input)]
     for p in params:
@@ -111,3 +117,44 @@ def test_an_fmu_that_ends_the_simulation_ends_the_run_normally(build, tmp_path):
     assert list(ours["counter"]) == [1, 2, 3, 4, 5, 6]
     assert theirs[-1] == theirs[-2], "fmpy samples the end twice"
     assert_same(ours, theirs[:-1])
+
+
+ALGEBRAIC_LOOP = """
+stop = 1.0
+step = 0.125
+[[fmu]]
+name = "a"
+path = "{fmu}"
+parameters = {{ k = 0.5 }}
+[[fmu]]
+name = "b"
+path = "{fmu}"
+parameters = {{ k = -0.75 }}
+[[connection]]
+from = "a.y"
+to = "b.u"
+[[connection]]
+from = "b.y"
+to = "a.u"
+[[source]]
+to = "a.w"
+constant = 1.0
+[[source]]
+to = "b.w"
+constant = 0.25
+"""
+
+
+def test_an_algebraic_loop_is_named_and_run_as_fmpy_runs_it(build, tmp_path):
+    """Two FMUs whose outputs each depend directly on the other's (pythonfmu declares no
+    dependencies: an output depends on every input) are an algebraic loop. The master names it and
+    runs Jacobi, each input held at the producer's output of the step's start, as the same algorithm
+    stepped by fmpy (examples/fmpy_coupled.py) does, bitwise."""
+    system = tmp_path / "loop.toml"
+    system.write_text(ALGEBRAIC_LOOP.format(fmu=build("gain")))
+    ours, said = master(system, tmp_path)
+    assert "note: an algebraic loop (a.y → b.u, b.y → a.u" in said and '"jacobi" lags it by a step' in said, said
+    names, rows = fmpy_coupled.run(system, tmp_path / "fmpy")
+    assert list(ours.dtype.names) == names and len(ours) == len(rows) == 9
+    for k, name in enumerate(names):
+        assert np.array_equal(ours[name].view(np.uint64), rows[:, k].view(np.uint64)), name

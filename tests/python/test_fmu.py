@@ -132,6 +132,21 @@ def test_fmpy_validation_reports_nothing(fmu_path, md):
     assert {"m", "m/s2", "N", "N.m", "Pa", "J"} <= units
 
 
+def test_direct_feedthrough_is_declared_and_followed(md, slave):
+    """ModelStructure names a_x as a direct dependency of the outputs that follow it (the impulsive
+    pressure: set a_x and the force read at the same communication point is −m_imp a_x of it), and
+    none for the others; it declared none at all."""
+    deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    assert deps["force_impulsive"] == deps["force_net_x"] == deps["eta_left"] == ["a_x"]
+    assert deps["force_convective"] == deps["kinetic_energy"] == []
+    slave.start()
+    first = slave.step(0.0, 0.01, 1.0)
+    slave.fmu.setReal([slave.vr["a_x"]], [2.0])
+    again = slave.outputs()
+    k = outputs_of(slave.md).index("force_impulsive")
+    assert again[k] == 2.0 * first[k]
+
+
 def test_declared_ranges_are_those_the_fmu_enforces(md, slave):
     """The XML declares the scene validation's fixed ranges, so that a tool can check values up front (FMI
     bounds are inclusive: a strict one, tank.length > 0, is declared as the nearest number inside it, which

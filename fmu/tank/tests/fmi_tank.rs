@@ -6,7 +6,7 @@ use common::*;
 use slosh::clock::snap;
 use slosh::fmi::tank::{MAX_PROBES, vr};
 use slosh::scene::Method;
-use slosh::{Model, Scene, TankModel};
+use slosh::{Model, Outputs, Scene, TankModel};
 
 const H: f64 = 0.01;
 
@@ -325,4 +325,30 @@ fn a_linear_step_with_a_collapsed_sub_step_is_a_discard_not_a_hang() {
     assert_eq!(status, DISCARD, "{:?}", fmu.log());
     let message = fmu.last_message();
     assert!(message.contains("last good state at t = 0 s") && message.contains("time step collapsed"), "{message}");
+}
+
+/// Direct feedthrough through the C interface: a_x set at a communication point reaches the outputs
+/// read there — the impulsive force is −m_imp a_x of the value set — and the next step is the one a
+/// master that never read them gets. (The outputs kept the input of the step before: the force of
+/// a_x = 1 after a_x = 2 was set.)
+#[test]
+fn outputs_read_after_an_input_is_set_follow_it() {
+    let lib = load();
+    let (reader, other) = (start(&lib, 1.5), start(&lib, 1.5));
+    let impulsive = Outputs::channels(MAX_PROBES).iter().position(|c| c.name == "force_impulsive").unwrap();
+    let convective = Outputs::channels(MAX_PROBES).iter().position(|c| c.name == "force_convective").unwrap();
+    for fmu in [&reader, &other] {
+        assert_eq!(fmu.set_real(&[vr::A_X], &[1.0]), OK);
+        assert_eq!(fmu.do_step(0.0, H), OK);
+    }
+    let at_one = reader.outputs();
+    assert_eq!(reader.set_real(&[vr::A_X], &[2.0]), OK);
+    let at_two = reader.outputs();
+    assert_eq!(at_two[impulsive], 2.0 * at_one[impulsive], "−m_imp a_x, of the a_x just set");
+    assert_eq!(at_two[convective], at_one[convective], "the state is not stepped");
+    assert_eq!(other.set_real(&[vr::A_X], &[2.0]), OK);
+    for fmu in [&reader, &other] {
+        assert_eq!(fmu.do_step(H, H), OK);
+    }
+    assert_eq!(bits(&reader.outputs()), bits(&other.outputs()));
 }
