@@ -10,7 +10,8 @@ repeats the master's Jacobi algorithm call for call, so that the two give the sa
 - each step [t, t + h] (t = start + k h, the last one ending exactly at `stop`): every input driven by a
   source gets its value at t and, as fmi2SetRealInputDerivatives, the secant slope to its value at t + h
   (the FMUs declare canInterpolateInputs); every connected input gets the producer's output at t, held
-  (slope 0); then every FMU does its step, and the outputs are read.
+  (slope 0; an input that is not a Real gets the value alone, a String's too); then every FMU does its
+  step, and the outputs are read (every one but the Strings, unless the file names them).
 
 The ground-motion record is read like slosh::records::read reads a CSV (`time_s,accel_g`, values × 9.80665,
 dt = (t_last − t_0)/(n − 1)) and interpolated like slosh::records::Record::at.
@@ -91,6 +92,21 @@ class Node:
     def vr(self, name):
         return self.vars[name].valueReference
 
+    def _typed(self, name, action):
+        kind = {"Enumeration": "Integer"}.get(self.vars[name].type, self.vars[name].type)
+        return getattr(self.fmu, action + kind)
+
+    def get(self, name):
+        """The variable's value, of its type (an Enumeration as an Integer; fmpy gives a String as bytes)."""
+        value = self._typed(name, "get")([self.vr(name)])[0]
+        return value.decode() if isinstance(value, bytes) else value
+
+    def set(self, name, value):
+        """Sets the variable; a source's number becomes its type's value (an Integer's, a Boolean's)."""
+        kind = self.vars[name].type
+        value = int(value) if kind in ("Integer", "Enumeration") else bool(value) if kind == "Boolean" else value
+        self._typed(name, "set")([self.vr(name)], [value])
+
     def set_parameters(self):
         for name, value in self.parameters.items():
             v = self.vars[name]
@@ -121,7 +137,10 @@ def run(system_path, work):
     sources = [(split(s["to"]), signal(s, base)) for s in spec.get("source", [])]
     connections = [(split(c["from"]), split(c["to"])) for c in spec.get("connection", [])]
     recorded = spec.get("output", {}).get("variables") or [
-        f"{n}.{v.name}" for n, node in nodes.items() for v in node.md.modelVariables if v.causality == "output"
+        f"{n}.{v.name}"
+        for n, node in nodes.items()
+        for v in node.md.modelVariables
+        if v.causality == "output" and v.type != "String"
     ]
     recorded = [split(r) for r in recorded]
 
@@ -131,27 +150,31 @@ def run(system_path, work):
         node.fmu.enterInitializationMode()
         node.set_parameters()
     for (inst, var), u in sources:
-        nodes[inst].fmu.setReal([nodes[inst].vr(var)], [u(start)])
+        nodes[inst].set(var, u(start))
     for node in nodes.values():
         node.fmu.exitInitializationMode()
 
     def value(inst, var):
-        return nodes[inst].fmu.getReal([nodes[inst].vr(var)])[0]
+        return float(nodes[inst].get(var))
 
     rows = [[start] + [value(*r) for r in recorded]]
     times = grid(start, stop, h)
     for t, t_end in zip(times[:-1], times[1:]):
-        held = [value(*src) for src, _ in connections]
+        held = [nodes[inst].get(var) for (inst, var), _ in connections]
         for name, node in nodes.items():
             vrs, vals, slopes = [], [], []
             for (inst, var), u in sources:
-                if inst == name:
+                if inst == name and node.vars[var].type != "Real":
+                    node.set(var, u(t))
+                elif inst == name:
                     a, b = u(t), u(t_end)
                     vrs.append(node.vr(var))
                     vals.append(a)
                     slopes.append((b - a) / (t_end - t))
             for ((_, _), (inst, var)), y in zip(connections, held):
-                if inst == name:
+                if inst == name and node.vars[var].type != "Real":
+                    node.set(var, y)
+                elif inst == name:
                     vrs.append(node.vr(var))
                     vals.append(y)
                     slopes.append(0.0)

@@ -77,7 +77,7 @@ enum End<'a> {
     Sweep(&'a [f64]),
 }
 
-/// What drives one Real input.
+/// What drives one input.
 #[derive(Clone, Copy, Debug)]
 enum Driver {
     Source(usize),
@@ -158,11 +158,14 @@ impl DivergenceMonitor {
 /// The running FMUs and the values they exchange.
 pub struct Coupling {
     pub instances: Vec<Instance>,
-    /// Per instance: the Real value references read after every step, and their current values.
-    reads: Vec<Vec<u32>>,
+    /// Per instance: the numeric variables (base type, value reference) read after every step, and
+    /// their current values (an Integer or a Boolean as the f64 of its value, exactly).
+    reads: Vec<Vec<Var>>,
     pub values: Vec<Vec<f64>>,
-    /// Per instance: its driven Real inputs.
-    inputs: Vec<Vec<(u32, Driver)>>,
+    /// Per instance: its driven numeric inputs.
+    inputs: Vec<Vec<(Var, Driver)>>,
+    /// The String connections: the input takes the output's value at each step's start.
+    strings: Vec<Connection>,
     /// Per connection: where its producer's value sits in `values`.
     producer: Vec<(usize, usize)>,
     connections: Vec<Connection>,
@@ -195,36 +198,40 @@ fn order(n: usize, connections: &[Connection]) -> Vec<usize> {
 }
 
 impl Coupling {
-    /// `extra_reads[i]`: Real value references of instance i to read after each step besides the
+    /// `extra_reads[i]`: numeric variables of instance i to read after each step besides the
     /// connection sources (the recorded ones).
     pub fn new(
         instances: Vec<Instance>,
         connections: Vec<Connection>,
         sources: Vec<Source>,
-        extra_reads: Vec<Vec<u32>>,
+        extra_reads: Vec<Vec<Var>>,
     ) -> Coupling {
         let n = instances.len();
-        let mut reads: Vec<Vec<u32>> = vec![Vec::new(); n];
-        let index = |reads: &mut Vec<Vec<u32>>, i: usize, vr: u32| match reads[i].iter().position(|&v| v == vr) {
+        let (strings, connections): (Vec<Connection>, Vec<Connection>) =
+            connections.into_iter().partition(|c| c.from.base == BaseType::String);
+        let mut reads: Vec<Vec<Var>> = vec![Vec::new(); n];
+        let index = |reads: &mut Vec<Vec<Var>>, i: usize, var: Var| match reads[i].iter().position(|&v| v == var) {
             Some(k) => k,
             None => {
-                reads[i].push(vr);
+                reads[i].push(var);
                 reads[i].len() - 1
             }
         };
-        let producer =
-            connections.iter().map(|c| (c.from.instance, index(&mut reads, c.from.instance, c.from.vr))).collect();
-        for (i, vrs) in extra_reads.into_iter().enumerate() {
-            for vr in vrs {
-                index(&mut reads, i, vr);
+        let producer = connections
+            .iter()
+            .map(|c| (c.from.instance, index(&mut reads, c.from.instance, (c.from.base, c.from.vr))))
+            .collect();
+        for (i, vars) in extra_reads.into_iter().enumerate() {
+            for var in vars {
+                index(&mut reads, i, var);
             }
         }
         let mut inputs = vec![Vec::new(); n];
         for (k, s) in sources.iter().enumerate() {
-            inputs[s.to.instance].push((s.to.vr, Driver::Source(k)));
+            inputs[s.to.instance].push(((s.to.base, s.to.vr), Driver::Source(k)));
         }
         for (k, c) in connections.iter().enumerate() {
-            inputs[c.to.instance].push((c.to.vr, Driver::Connection(k)));
+            inputs[c.to.instance].push(((c.to.base, c.to.vr), Driver::Connection(k)));
         }
         let order = order(n, &connections);
         let position = |i: usize| order.iter().position(|&o| o == i).unwrap_or(0);
@@ -237,6 +244,7 @@ impl Coupling {
             reads,
             values,
             inputs,
+            strings,
             producer,
             connections,
             sources,
@@ -249,16 +257,26 @@ impl Coupling {
         }
     }
 
-    /// The current value of Real variable `vr` of instance `i` (one of those read after each step).
-    pub fn value(&self, i: usize, vr: u32) -> Option<f64> {
-        self.reads[i].iter().position(|&v| v == vr).map(|k| self.values[i][k])
+    /// The current value of the numeric variable `var` of instance `i` (one of those read after each
+    /// step).
+    pub fn value(&self, i: usize, var: Var) -> Option<f64> {
+        self.reads[i].iter().position(|&v| v == var).map(|k| self.values[i][k])
     }
 
     /// Sets the source-driven inputs to their values at `t` (initialisation): before a jump at t,
     /// which the first step starts from, as fmpy and fmusim initialise.
     pub fn set_sources(&mut self, t: f64) -> Result<(), FmuError> {
         for s in &self.sources {
-            self.instances[s.to.instance].set_real(&[s.to.vr], &[s.signal.before(t)])?;
+            set(&mut self.instances[s.to.instance], &[(s.to.base, s.to.vr)], &[s.signal.before(t)])?;
+        }
+        Ok(())
+    }
+
+    /// Passes every String connection's output to its input (at a step's start).
+    fn pass_strings(&mut self) -> Result<(), FmuError> {
+        for c in &self.strings {
+            let text = self.instances[c.from.instance].get_string(&[c.from.vr])?;
+            self.instances[c.to.instance].set_string(&[c.to.vr], &text)?;
         }
         Ok(())
     }
@@ -285,6 +303,7 @@ impl Coupling {
         t: f64,
         t_end: f64,
     ) -> Result<Option<Ended>, StepError> {
+        self.pass_strings()?;
         match algorithm {
             Algorithm::Jacobi => self.jacobi(t, t_end),
             Algorithm::GaussSeidel => {
@@ -304,7 +323,7 @@ impl Coupling {
 
     fn jacobi(&mut self, t: f64, t_end: f64) -> Result<Option<Ended>, StepError> {
         let held: Vec<f64> = (0..self.connections.len()).map(|c| self.connection_value(c)).collect();
-        let jobs: Vec<(Vec<u32>, Vec<f64>, Vec<f64>)> =
+        let jobs: Vec<(Vec<Var>, Vec<f64>, Vec<f64>)> =
             (0..self.instances.len()).map(|i| self.input_values(i, t, t_end, &held, End::Held)).collect();
         let h = t_end - t;
         let results: Vec<Result<Stepped, StepError>> = self
@@ -338,8 +357,9 @@ impl Coupling {
         }
     }
 
-    /// The inputs of instance `i` over [t, t_end]: (vrs, values at t, slopes). A connection's value at
-    /// t is `start[c]`, at t_end as `end` says; an FMU that cannot interpolate gets the end value held.
+    /// The inputs of instance `i` over [t, t_end]: (variables, values at t, slopes). A connection's
+    /// value at t is `start[c]`, at t_end as `end` says; an FMU that cannot interpolate gets the end
+    /// value held, and so does every input that is not a Real.
     fn input_values(
         &self,
         i: usize,
@@ -347,10 +367,10 @@ impl Coupling {
         t_end: f64,
         start: &[f64],
         end: End<'_>,
-    ) -> (Vec<u32>, Vec<f64>, Vec<f64>) {
+    ) -> (Vec<Var>, Vec<f64>, Vec<f64>) {
         let h = t_end - t;
         let (mut vrs, mut vals, mut slopes) = (Vec::new(), Vec::new(), Vec::new());
-        for &(vr, driver) in &self.inputs[i] {
+        for &(var, driver) in &self.inputs[i] {
             let (v, s) = match driver {
                 Driver::Source(k) => self.sources[k].signal.over_step(t, t_end),
                 Driver::Connection(c) => {
@@ -359,10 +379,14 @@ impl Coupling {
                         End::Sweep(guess) if self.torn[c] => guess[c],
                         End::Sweep(_) => self.connection_value(c),
                     };
-                    if self.interpolate[i] { (start[c], (end - start[c]) / h) } else { (end, 0.0) }
+                    if self.interpolate[i] && var.0 == BaseType::Real {
+                        (start[c], (end - start[c]) / h)
+                    } else {
+                        (end, 0.0)
+                    }
                 }
             };
-            vrs.push(vr);
+            vrs.push(var);
             vals.push(v);
             slopes.push(s);
         }
@@ -424,16 +448,18 @@ impl Coupling {
                     scale: self.scale[c],
                 });
             }
-            // Aitken's Δ²: ω ← −ω (r_prev · Δr) / |Δr|².
+            // Aitken's Δ² over the Real connections: ω ← −ω (r_prev · Δr) / |Δr|²; the others take the
+            // value just computed (a relaxed Integer or Boolean is no value of its type).
+            let real = |j: &usize| self.connections[torn[*j]].from.base == BaseType::Real;
             if let Some(prev) = &previous {
-                let dr: Vec<f64> = residual.iter().zip(prev).map(|(r, p)| r - p).collect();
-                let denominator: f64 = dr.iter().map(|d| d * d).sum();
+                let dr: Vec<(usize, f64)> = (0..torn.len()).filter(real).map(|j| (j, residual[j] - prev[j])).collect();
+                let denominator: f64 = dr.iter().map(|(_, d)| d * d).sum();
                 if denominator > 0.0 {
-                    omega = -omega * prev.iter().zip(&dr).map(|(p, d)| p * d).sum::<f64>() / denominator;
+                    omega = -omega * dr.iter().map(|&(j, d)| prev[j] * d).sum::<f64>() / denominator;
                 }
             }
             for (j, &c) in torn.iter().enumerate() {
-                guess[c] += omega * residual[j];
+                guess[c] += if real(&j) { omega * residual[j] } else { residual[j] };
             }
             previous = Some(residual);
             for inst in &mut self.instances {
@@ -445,27 +471,62 @@ impl Coupling {
     }
 }
 
-fn apply(inst: &mut Instance, interpolate: bool, vrs: &[u32], vals: &[f64], slopes: &[f64]) -> Result<(), FmuError> {
-    if vrs.is_empty() {
-        return Ok(());
+/// A numeric variable of one instance: its base type and value reference.
+pub type Var = (BaseType, u32);
+
+/// Sets the numeric inputs `vars` to `values` (an Integer or a Boolean from the f64 of its value),
+/// one call per base type.
+fn set(inst: &mut Instance, vars: &[Var], values: &[f64]) -> Result<(), FmuError> {
+    let of = |base: BaseType| -> (Vec<u32>, Vec<f64>) {
+        vars.iter().zip(values).filter(|(v, _)| v.0 == base).map(|(v, x)| (v.1, *x)).unzip()
+    };
+    let (vrs, reals) = of(BaseType::Real);
+    if !vrs.is_empty() {
+        inst.set_real(&vrs, &reals)?;
     }
-    inst.set_real(vrs, vals)?;
-    if interpolate { inst.set_real_input_slopes(vrs, slopes) } else { Ok(()) }
+    let (vrs, integers) = of(BaseType::Integer);
+    if !vrs.is_empty() {
+        inst.set_integer(&vrs, &integers.iter().map(|&x| x as i32).collect::<Vec<_>>())?;
+    }
+    let (vrs, booleans) = of(BaseType::Boolean);
+    if !vrs.is_empty() {
+        inst.set_boolean(&vrs, &booleans.iter().map(|&x| x != 0.0).collect::<Vec<_>>())?;
+    }
+    Ok(())
 }
 
-fn read(inst: &mut Instance, reads: &[u32], values: &mut [f64]) -> Result<(), StepError> {
-    if reads.is_empty() {
-        return Ok(());
+fn apply(inst: &mut Instance, interpolate: bool, vars: &[Var], vals: &[f64], slopes: &[f64]) -> Result<(), FmuError> {
+    set(inst, vars, vals)?;
+    let (vrs, slopes): (Vec<u32>, Vec<f64>) =
+        vars.iter().zip(slopes).filter(|(v, _)| v.0 == BaseType::Real).map(|(v, s)| (v.1, *s)).unzip();
+    if interpolate && !vrs.is_empty() { inst.set_real_input_slopes(&vrs, &slopes) } else { Ok(()) }
+}
+
+/// Reads the numeric variables `reads` into `values`, one call per base type; a Real that is not
+/// finite is an error.
+fn read(inst: &mut Instance, reads: &[Var], values: &mut [f64]) -> Result<(), StepError> {
+    for base in [BaseType::Real, BaseType::Integer, BaseType::Boolean] {
+        let (slots, vrs): (Vec<usize>, Vec<u32>) =
+            reads.iter().enumerate().filter(|(_, v)| v.0 == base).map(|(k, v)| (k, v.1)).unzip();
+        if vrs.is_empty() {
+            continue;
+        }
+        let new: Vec<f64> = match base {
+            BaseType::Integer => inst.get_integer(&vrs)?.into_iter().map(f64::from).collect(),
+            BaseType::Boolean => inst.get_boolean(&vrs)?.into_iter().map(|b| f64::from(u8::from(b))).collect(),
+            _ => inst.get_real(&vrs)?,
+        };
+        if let Some((k, v)) = new.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(StepError::NonFinite {
+                instance: inst.name.clone(),
+                variable: inst.variable_name(BaseType::Real, vrs[k]),
+                value: *v,
+            });
+        }
+        for (slot, v) in slots.into_iter().zip(new) {
+            values[slot] = v;
+        }
     }
-    let new = inst.get_real(reads)?;
-    if let Some((k, v)) = new.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(StepError::NonFinite {
-            instance: inst.name.clone(),
-            variable: inst.variable_name(BaseType::Real, reads[k]),
-            value: *v,
-        });
-    }
-    values.copy_from_slice(&new);
     Ok(())
 }
 
@@ -475,7 +536,8 @@ mod tests {
     use crate::cosim::system::Port;
 
     fn conn(from: usize, to: usize) -> Connection {
-        Connection { from: Port { instance: from, vr: 0 }, to: Port { instance: to, vr: 1 }, label: String::new() }
+        let port = |instance, vr| Port { instance, base: BaseType::Real, vr };
+        Connection { from: port(from, 0), to: port(to, 1), label: String::new() }
     }
 
     #[test]

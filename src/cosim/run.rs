@@ -6,7 +6,6 @@
 
 use super::algorithm::{Coupling, StepError};
 use super::fmu::FmuError;
-use super::model_description::BaseType;
 use super::source::same_time;
 use super::system::{Algorithm, Probe, StartValue, System, SystemError};
 use crate::model::Channel;
@@ -201,16 +200,8 @@ fn set_start(inst: &mut super::fmu::Instance, vr: u32, v: &StartValue) -> Result
 }
 
 /// The recorded values, in probe order.
-fn row(coupling: &mut Coupling, probes: &[Probe]) -> Result<Vec<f64>, FmuError> {
-    probes
-        .iter()
-        .map(|p| match p.base {
-            BaseType::Real => Ok(coupling.value(p.port.instance, p.port.vr).unwrap_or(f64::NAN)),
-            BaseType::Integer => Ok(coupling.instances[p.port.instance].get_integer(&[p.port.vr])?[0] as f64),
-            BaseType::Boolean => Ok(coupling.instances[p.port.instance].get_boolean(&[p.port.vr])?[0] as u8 as f64),
-            BaseType::String => unreachable!("a system records numeric variables only (System::resolve)"),
-        })
-        .collect()
+fn row(coupling: &Coupling, probes: &[Probe]) -> Vec<f64> {
+    probes.iter().map(|p| coupling.value(p.port.instance, (p.port.base, p.port.vr)).unwrap_or(f64::NAN)).collect()
 }
 
 /// Runs a checked system.
@@ -261,8 +252,8 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         instances.push(inst);
     }
     let mut extra = vec![Vec::new(); nodes.len()];
-    for p in probes.iter().filter(|p| p.base == BaseType::Real) {
-        extra[p.port.instance].push(p.port.vr);
+    for p in &probes {
+        extra[p.port.instance].push((p.port.base, p.port.vr));
     }
     // Inputs that jump between grid points get a communication point there if every FMU can vary its
     // step; otherwise the jump reaches the FMUs at the next grid point.
@@ -291,7 +282,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         inst.exit_initialization_mode().map_err(CosimError::Setup)?;
     }
     coupling.read_all().map_err(CosimError::Initial)?;
-    let first = row(&mut coupling, &probes).map_err(|e| CosimError::Initial(e.into()))?;
+    let first = row(&coupling, &probes);
     // Record.
     let channels: Vec<Channel> = probes
         .iter()
@@ -330,10 +321,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     while let Some((t, t_end)) = steps.next() {
         // A step, or the reading of what it recorded, that fails stops the run at t: the rows up to
         // t are finished like those of a complete run, and the FMUs terminated.
-        let stepped = coupling.step(algorithm, &iteration, t, t_end).and_then(|ended| {
-            let values = row(&mut coupling, &probes).map_err(StepError::from)?;
-            Ok((ended, values))
-        });
+        let stepped = coupling.step(algorithm, &iteration, t, t_end).map(|ended| (ended, row(&coupling, &probes)));
         match stepped {
             Ok((None, values)) => record(&mut writer, t_end, &values)?,
             Ok((Some(end), values)) => {

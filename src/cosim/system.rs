@@ -34,10 +34,14 @@
 //! header = "names"                                 # "time","support.u",… (default); "units": time [s],support.u [m],…
 //! ```
 //!
+//! Connections join variables of one type (Real, Integer, Boolean, String; an Enumeration is
+//! exchanged as an Integer); sources drive Real inputs (a record or a harmonic) or any numeric one
+//! (a constant, a table column), with values of its type.
+//!
 //! Everything is checked before anything runs: unknown keys and names, type mismatches, units that
 //! differ across a connection or between a source and its input (a record is in m/s², a table
-//! column in the unit its header declares), an input left unconnected without a start value, two
-//! sources driving one input — each error names the key.
+//! column in the unit its header declares), a source value its input's type cannot take, an input
+//! left unconnected without a start value, two sources driving one input — each error names the key.
 
 use super::fmu::{Fmu, FmuError};
 use super::model_description::{
@@ -201,11 +205,19 @@ pub struct OutputSpec {
     pub header: Option<Header>,
 }
 
-/// A variable of one instance, by position.
+/// A variable of one instance: its position, and its value reference with the base type it is
+/// exchanged as (value references are per base type).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Port {
     pub instance: usize,
+    pub base: BaseType,
     pub vr: u32,
+}
+
+impl Port {
+    pub fn of(instance: usize, v: &ScalarVariable) -> Port {
+        Port { instance, base: v.kind.base(), vr: v.value_reference }
+    }
 }
 
 /// A parameter (or input start) value, typed for its variable.
@@ -225,7 +237,7 @@ pub struct Node {
     pub logging: bool,
 }
 
-/// A resolved output → input connection of Real variables.
+/// A resolved output → input connection of two variables of one type.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Connection {
     pub from: Port,
@@ -234,7 +246,7 @@ pub struct Connection {
     pub label: String,
 }
 
-/// A resolved source driving one Real input.
+/// A resolved source driving one input (a Real, Integer, Boolean or Enumeration).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Source {
     pub to: Port,
@@ -245,7 +257,6 @@ pub struct Source {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Probe {
     pub port: Port,
-    pub base: BaseType,
     pub column: String,
     pub unit: String,
 }
@@ -352,6 +363,74 @@ pub fn typed_value(var: &ScalarVariable, v: &toml::Value) -> Result<StartValue, 
         (VariableType::String { .. }, T::String(s)) => StartValue::String(s.clone()),
         _ => return Err(what()),
     })
+}
+
+impl StartValue {
+    /// The base type it is set as.
+    pub fn base(&self) -> BaseType {
+        match self {
+            StartValue::Real(_) => BaseType::Real,
+            StartValue::Integer(_) => BaseType::Integer,
+            StartValue::Boolean(_) => BaseType::Boolean,
+            StartValue::String(_) => BaseType::String,
+        }
+    }
+}
+
+/// The variable's type for people: `a Real`, `an Integer`, `an Enumeration (Method)`.
+fn a_type(v: &ScalarVariable) -> String {
+    match &v.kind {
+        VariableType::Integer { .. } => "an Integer".into(),
+        VariableType::Enumeration { declared_type, .. } => format!("an Enumeration ({declared_type})"),
+        k => format!("a {}", k.name()),
+    }
+}
+
+/// Whether output `from` can drive input `to`: one base type (an Enumeration is an Integer), and for
+/// two Enumerations one declared type.
+fn one_type(from: &ScalarVariable, to: &ScalarVariable, from_name: &str, to_name: &str) -> Result<(), String> {
+    let enumerations = match (&from.kind, &to.kind) {
+        (VariableType::Enumeration { declared_type: a, .. }, VariableType::Enumeration { declared_type: b, .. }) => {
+            Some(a != b)
+        }
+        _ => None,
+    };
+    if from.kind.base() == to.kind.base() && enumerations != Some(true) {
+        return Ok(());
+    }
+    Err(format!(
+        "`{from_name}` is {} but `{to_name}` is {}: a connection joins variables of one type (an Enumeration \
+         is exchanged as an Integer)",
+        a_type(from),
+        a_type(to)
+    ))
+}
+
+/// Whether the number `x` (a source's value) is one input `v` can take: any finite number for a Real,
+/// a whole number in the 32-bit range for an Integer, 0 or 1 for a Boolean, an item's value for an
+/// Enumeration.
+fn takes(v: &ScalarVariable, x: f64) -> Result<(), String> {
+    let whole = x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x);
+    let ok = match &v.kind {
+        VariableType::Real { .. } => x.is_finite(),
+        VariableType::Integer { .. } => whole,
+        VariableType::Boolean { .. } => x == 0.0 || x == 1.0,
+        VariableType::Enumeration { items, .. } => whole && items.iter().any(|(_, i)| f64::from(*i) == x),
+        VariableType::String { .. } => false,
+    };
+    if ok {
+        return Ok(());
+    }
+    let allowed = match &v.kind {
+        VariableType::Integer { .. } => "a whole number from -2147483648 to 2147483647".to_string(),
+        VariableType::Boolean { .. } => "0 or 1".to_string(),
+        VariableType::Enumeration { items, .. } => {
+            let list: Vec<String> = items.iter().map(|(n, i)| format!("{i} ({n})")).collect();
+            format!("one of {}", list.join(", "))
+        }
+        _ => "a finite number".to_string(),
+    };
+    Err(format!("{x} for `{}`, {}: it takes {allowed}", v.name, a_type(v)))
 }
 
 /// A unit by name, with its definition where the FMU gives one.
@@ -503,15 +582,9 @@ impl System {
             }
             Ok(())
         };
-        let real = |v: &ScalarVariable, key: &str, role: &str, causality: Causality| -> Result<(), SystemError> {
+        let port = |v: &ScalarVariable, key: &str, role: &str, causality: Causality| -> Result<(), SystemError> {
             if v.causality != causality {
                 return Err(r.err(key, format!("`{}` is not an {role} (causality {:?})", v.name, v.causality)));
-            }
-            if v.kind.base() != BaseType::Real {
-                return Err(r.err(
-                    key,
-                    format!("`{}` is {}: only Real variables can be connected or driven", v.name, v.kind.name()),
-                ));
             }
             Ok(())
         };
@@ -522,8 +595,9 @@ impl System {
             let (fk, tk) = (format!("connection[{i}].from"), format!("connection[{i}].to"));
             let (fi, fv) = lookup(&nodes, &c.from).map_err(|m| r.err(&fk, m))?;
             let (ti, tv) = lookup(&nodes, &c.to).map_err(|m| r.err(&tk, m))?;
-            real(fv, &fk, "output", Causality::Output)?;
-            real(tv, &tk, "input", Causality::Input)?;
+            port(fv, &fk, "output", Causality::Output)?;
+            port(tv, &tk, "input", Causality::Input)?;
+            one_type(fv, tv, &c.from, &c.to).map_err(|m| r.err(format!("connection[{i}]"), m))?;
             let units = (unit_of(&nodes[fi].fmu.description, fv), unit_of(&nodes[ti].fmu.description, tv));
             if let Some((a, b)) = unit_conflict(units.0, units.1) {
                 return Err(r.err(
@@ -534,23 +608,29 @@ impl System {
                     ),
                 ));
             }
-            let to = Port { instance: ti, vr: tv.value_reference };
+            let to = Port::of(ti, tv);
             claim(to, &tk)?;
-            connections.push(Connection {
-                from: Port { instance: fi, vr: fv.value_reference },
-                to,
-                label: format!("{} → {}", c.from, c.to),
-            });
+            connections.push(Connection { from: Port::of(fi, fv), to, label: format!("{} → {}", c.from, c.to) });
             connected.push((fv.name.clone(), tv.name.clone()));
         }
         let mut sources = Vec::new();
         for (i, s) in spec.sources.into_iter().enumerate() {
             let key = format!("source[{i}]");
             let (ti, tv) = lookup(&nodes, &s.to).map_err(|m| r.err(format!("{key}.to"), m))?;
-            real(tv, &format!("{key}.to"), "input", Causality::Input)?;
+            port(tv, &format!("{key}.to"), "input", Causality::Input)?;
             let kinds = [s.record.is_some(), s.constant.is_some(), s.harmonic.is_some(), s.table.is_some()];
             if kinds.iter().filter(|k| **k).count() != 1 {
                 return Err(r.err(&key, "needs exactly one of record, constant, harmonic, table"));
+            }
+            if tv.kind.base() == BaseType::String {
+                let message =
+                    format!("`{}` is a String: a source drives numbers; give its value under parameters", s.to);
+                return Err(r.err(format!("{key}.to"), message));
+            }
+            if tv.kind.base() != BaseType::Real && (s.record.is_some() || s.harmonic.is_some()) {
+                let what = if s.record.is_some() { "record" } else { "harmonic" };
+                let message = format!("`{}` is {}: a {what} drives a Real input only", s.to, a_type(tv));
+                return Err(r.err(format!("{key}.{what}"), message));
             }
             let target = &nodes[ti].fmu.description;
             let to_unit = unit_of(target, tv);
@@ -568,6 +648,7 @@ impl System {
                 inputs.push((format!("{key}.record"), r.path(&rec.path)));
                 Signal::Record(record.scaled(rec.scale))
             } else if let Some(c) = s.constant {
+                takes(tv, c).map_err(|m| r.err(format!("{key}.constant"), m))?;
                 Signal::Constant(c)
             } else if let Some(h) = s.harmonic {
                 Signal::Harmonic { amplitude: h.amplitude, frequency: h.frequency, phase: h.phase, offset: h.offset }
@@ -585,19 +666,26 @@ impl System {
                         format!("column `{}` of {} is in {a} but `{}` is in {b}", t.column, t.path.display(), s.to),
                     ));
                 }
+                if let Signal::Table { times, values, .. } = &signal
+                    && let Some((k, m)) =
+                        values.iter().enumerate().find_map(|(k, &x)| takes(tv, x).err().map(|m| (k, m)))
+                {
+                    let at = format!("column `{}` of {}, at t = {} s", t.column, t.path.display(), times[k]);
+                    return Err(r.err(&column_key, format!("{at}: {m}")));
+                }
                 signal
             } else {
                 unreachable!("exactly one kind is present")
             };
-            let to = Port { instance: ti, vr: tv.value_reference };
+            let to = Port::of(ti, tv);
             claim(to, &format!("{key}.to"))?;
             sources.push(Source { to, signal });
         }
         // Every input needs a driver, a parameter value or a start value.
         for (i, n) in nodes.iter().enumerate() {
             for v in n.fmu.description.with_causality(Causality::Input) {
-                let port = Port { instance: i, vr: v.value_reference };
-                let set = n.parameters.iter().any(|(vr, _)| *vr == v.value_reference);
+                let port = Port::of(i, v);
+                let set = n.parameters.iter().any(|(vr, value)| *vr == v.value_reference && value.base() == port.base);
                 if !drivers.contains_key(&port) && !set && !v.kind.has_start() {
                     return Err(r.err(
                         format!("fmu.{}", n.name),
@@ -676,7 +764,7 @@ impl System {
                 _ => "1".into(),
             };
             let column = if qualified { name.clone() } else { v.name.clone() };
-            probes.push(Probe { port: Port { instance: i, vr: v.value_reference }, base: v.kind.base(), column, unit });
+            probes.push(Probe { port: Port::of(i, v), column, unit });
         }
         let results = r.path(spec.output.file.as_deref().unwrap_or(Path::new("results.csv")));
         let algebraic_loop = algebraic_loops(&nodes, &connections, &connected);
@@ -712,4 +800,60 @@ fn between(input: &ScalarVariable) -> Between {
 /// Parameters, and inputs (whose value is their start), can be set before the run.
 fn settable(v: &ScalarVariable) -> bool {
     matches!(v.causality, Causality::Parameter | Causality::Input) && v.variability != Variability::Constant
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn variable(name: &str, kind: VariableType) -> ScalarVariable {
+        ScalarVariable {
+            name: name.into(),
+            value_reference: 0,
+            description: None,
+            causality: Causality::Input,
+            variability: Variability::Discrete,
+            initial: None,
+            kind,
+            dependencies: None,
+        }
+    }
+
+    fn enumeration(declared_type: &str) -> VariableType {
+        let items = vec![("a".into(), 1), ("b".into(), 2)];
+        VariableType::Enumeration { declared_type: declared_type.into(), items, start: None }
+    }
+
+    /// One base type per connection (an Enumeration is an Integer), one declared type for two
+    /// Enumerations; the message names both types.
+    #[test]
+    fn connections_join_one_type() {
+        let (real, integer) = (VariableType::Real { unit: None, start: None }, VariableType::Integer { start: None });
+        let check = |a: VariableType, b: VariableType| one_type(&variable("y", a), &variable("u", b), "f.y", "g.u");
+        assert!(check(integer.clone(), enumeration("E")).is_ok());
+        assert!(check(enumeration("E"), enumeration("E")).is_ok());
+        assert_eq!(
+            check(integer, real).unwrap_err(),
+            "`f.y` is an Integer but `g.u` is a Real: a connection joins variables of one type (an Enumeration is \
+             exchanged as an Integer)"
+        );
+        assert!(
+            check(enumeration("E"), enumeration("F"))
+                .unwrap_err()
+                .contains("an Enumeration (E) but `g.u` is an Enumeration (F)")
+        );
+    }
+
+    /// A source's number must be a value of the input's type.
+    #[test]
+    fn sources_give_values_of_the_inputs_type() {
+        let n = variable("n", VariableType::Integer { start: None });
+        assert!(takes(&n, -3.0).is_ok() && takes(&n, 2.5).is_err() && takes(&n, 3e9).is_err());
+        let b = variable("b", VariableType::Boolean { start: None });
+        assert!(takes(&b, 1.0).is_ok() && takes(&b, 0.0).is_ok());
+        assert_eq!(takes(&b, 2.0).unwrap_err(), "2 for `b`, a Boolean: it takes 0 or 1");
+        let e = variable("e", enumeration("E"));
+        assert!(takes(&e, 2.0).is_ok());
+        assert_eq!(takes(&e, 3.0).unwrap_err(), "3 for `e`, an Enumeration (E): it takes one of 1 (a), 2 (b)");
+    }
 }

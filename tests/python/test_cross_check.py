@@ -85,23 +85,39 @@ def assert_same(ours, theirs):
         assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (name, a, b)
 
 
+def assert_same_as_fmpy_coupled(ours, system, tmp_path):
+    """The system's result is bitwise the one of its Jacobi algorithm stepped with fmpy."""
+    names, rows = fmpy_coupled.run(system, tmp_path / "fmpy")
+    assert list(ours.dtype.names) == names and len(ours) == len(rows)
+    for k, name in enumerate(names):
+        assert np.array_equal(ours[name].astype(np.float64).view(np.uint64), rows[:, k].view(np.uint64)), name
+
+
 def write_input(path, header, rows):
     path.write_text(",".join(f'"{h}"' for h in header) + "\n" + "".join(",".join(map(repr, r)) + "\n" for r in rows))
     return path
 
 
-def test_a_repeated_input_time_is_a_jump_and_discrete_inputs_are_held(build, tmp_path):
-    """A continuous input is interpolated, jumps where a time is written twice (0.375 s, between two
-    communication points: both step to it); a discrete one holds each row's value. Refused before:
-    `time 0.375 does not increase`."""
+def test_inputs_of_every_type_jump_or_hold_as_the_cross_check_rules_say(build, tmp_path):
+    """A continuous Real input is interpolated and jumps where a time is written twice (0.375 s,
+    between two communication points: both step to it); a discrete Real, an Integer and a Boolean
+    (0/1) hold each row's value, and change where it changes (at 0.375 s and 0.625 s); a String input
+    takes its value as a parameter. Refused before: `time 0.375 does not increase`, then `only Real
+    variables can be connected or driven`."""
     fmu = build("feedthrough")
-    rows = [(-0.125, 0.0, 1.0), (0.375, 2.0, 1.0), (0.375, -2.0, 5.0), (0.875, 0.0, 5.0), (1.375, 4.0, 7.0)]
-    given = write_input(tmp_path / "in.csv", ["time", "real_in", "real_discrete_in"], rows)
-    ours, _ = master(fmu, tmp_path, 1.0, 0.25, input=given)
-    theirs = reference(fmu, 1.0, 0.25, input=given)
-    assert list(ours["time"]) == [0.0, 0.25, 0.375, 0.5, 0.75, 1.0]
-    assert list(ours["real_out"]) == [0.5, 0.5, 1.5, -2.0, -1.5, -0.5], "held over each step, set at its start"
-    assert list(ours["real_discrete_out"]) == [1.0, 1.0, 1.0, 5.0, 5.0, 5.0]
+    header = ["time", "real_in", "real_discrete_in", "int_in", "bool_in"]
+    rows = [(-0.125, 0.0, 1.0, 3, 0), (0.375, 2.0, 1.0, 3, 0), (0.375, -2.0, 5.0, -7, 1), (0.625, -1.0, 5.0, 9, 1),
+            (0.875, 0.0, 5.0, 9, 0), (1.375, 4.0, 7.0, 9, 0)]
+    given = write_input(tmp_path / "in.csv", header, rows)
+    ours, _ = master(fmu, tmp_path, 1.0, 0.25, input=given, params=["string_in=hello"])
+    theirs = reference(fmu, 1.0, 0.25, input=given, start_values={"string_in": "hello"})
+    assert list(ours["time"]) == [0.0, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0]
+    # Each output is the input set at the step's start: the values at the point before.
+    assert list(ours["real_out"]) == [0.5, 0.5, 1.5, -2.0, -1.5, -1.0, -0.5, 0.0]
+    assert list(ours["real_discrete_out"]) == [1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 5.0, 5.0]
+    assert list(ours["int_out"]) == [3, 3, 3, -7, -7, 9, 9, 9]
+    assert list(ours["bool_out"]) == [0, 0, 0, 1, 1, 1, 1, 0]
+    assert set(ours["string_length"]) == {5}
     assert_same(ours, theirs)
 
 
@@ -154,7 +170,81 @@ def test_an_algebraic_loop_is_named_and_run_as_fmpy_runs_it(build, tmp_path):
     system.write_text(ALGEBRAIC_LOOP.format(fmu=build("gain")))
     ours, said = master(system, tmp_path)
     assert "note: an algebraic loop (a.y → b.u, b.y → a.u" in said and '"jacobi" lags it by a step' in said, said
-    names, rows = fmpy_coupled.run(system, tmp_path / "fmpy")
-    assert list(ours.dtype.names) == names and len(ours) == len(rows) == 9
-    for k, name in enumerate(names):
-        assert np.array_equal(ours[name].view(np.uint64), rows[:, k].view(np.uint64)), name
+    assert len(ours) == 9
+    assert_same_as_fmpy_coupled(ours, system, tmp_path)
+
+
+TYPED_SYSTEM = """
+stop = 1.0
+step = 0.25
+[[fmu]]
+name = "stair"
+path = "{stair}"
+parameters = {{ end = 2.0 }}
+[[fmu]]
+name = "a"
+path = "{feedthrough}"
+parameters = {{ string_in = "hello" }}
+[[fmu]]
+name = "b"
+path = "{feedthrough}"
+[[connection]]
+from = "stair.counter"
+to = "a.int_in"
+{connections}
+[[source]]
+to = "a.real_in"
+constant = 1.5
+[[source]]
+to = "a.bool_in"
+constant = 1
+"""
+
+CONNECTIONS = "".join(f'[[connection]]\nfrom = "a.{t}_out"\nto = "b.{t}_in"\n' for t in ("real", "int", "bool", "string"))
+
+
+def test_connections_of_every_type_pass_values_as_fmpy_passes_them(build, tmp_path):
+    """Integer, Boolean and String connections (and Real ones) in a Jacobi system: each input is the
+    producer's output at the step's start, bitwise what the same algorithm stepped with fmpy gives
+    (examples/fmpy_coupled.py). Refused before: only Real variables could be connected."""
+    system = tmp_path / "typed.toml"
+    system.write_text(TYPED_SYSTEM.format(stair=build("stair"), feedthrough=build("feedthrough"), connections=CONNECTIONS))
+    ours, _ = master(system, tmp_path)
+    assert list(ours["b.int_out"]) == [0, 0, 1, 2, 3], "the counter, two steps late"
+    assert list(ours["b.bool_out"]) == [0, 1, 1, 1, 1] and list(ours["b.string_length"]) == [0, 5, 5, 5, 5]
+    assert_same_as_fmpy_coupled(ours, system, tmp_path)
+
+
+def failing_master(target, tmp_path, *args):
+    run = subprocess.run([CARGO, "run", "-q", "--release", "--", "cosim", str(target), "--out",
+                          str(tmp_path / "o.csv"), "--quiet", *args], cwd=ROOT, capture_output=True, text=True,
+                         env=dict(os.environ, LD_PRELOAD=libpython()))
+    assert run.returncode == 1, run.stderr
+    return run.stderr
+
+
+def test_a_connection_or_an_input_of_another_type_is_refused_naming_both(build, tmp_path):
+    system = tmp_path / "typed.toml"
+    wrong = CONNECTIONS.replace('"b.int_in"', '"b.real_discrete_in"')
+    system.write_text(TYPED_SYSTEM.format(stair=build("stair"), feedthrough=build("feedthrough"), connections=wrong))
+    said = failing_master(system, tmp_path)
+    assert "connection[2]: `a.int_out` is an Integer but `b.real_discrete_in` is a Real" in said, said
+    given = write_input(tmp_path / "in.csv", ["time", "int_in"], [(0.0, 1.0), (0.5, 2.5)])
+    said = failing_master(build("feedthrough"), tmp_path, "--stop", "1", "--step", "0.25", "--input", str(given))
+    assert "at t = 0.5 s: 2.5 for `int_in`, an Integer: it takes a whole number" in said, said
+
+
+def test_a_stiff_fmu_stepped_finely_follows_its_input_as_under_fmpy(build, tmp_path):
+    """Steps of 2⁻¹² s (a quarter of the stability limit 2/lam = 1 ms; 1,024 of them) under an input
+    that jumps from 0 to 1 at 1/16 s: the lag follows it without overshoot, bitwise as under fmpy;
+    with steps of 2⁻⁷ s it blows up, the same way in both."""
+    fmu = build("stiff")
+    given = write_input(tmp_path / "in.csv", ["time", "u"], [(0.0, 0.0), (0.0625, 0.0), (0.0625, 1.0), (1.0, 1.0)])
+    ours, _ = master(fmu, tmp_path, 0.25, 2.0 ** -12, input=given)
+    theirs = reference(fmu, 0.25, 2.0 ** -12, input=given)
+    assert len(ours) == 1025 and ours["x"][-1] > 1.0 - 1e-12 and np.all(np.diff(ours["x"]) >= 0)
+    assert_same(ours, theirs)
+    ours, _ = master(fmu, tmp_path, 0.25, 2.0 ** -7, input=given)
+    theirs = reference(fmu, 0.25, 2.0 ** -7, input=given)
+    assert np.abs(ours["x"]).max() > 1e10
+    assert_same(ours, theirs)
