@@ -274,9 +274,18 @@ fn load(so: &Path, d: &ModelDescription) -> Result<Binary, FmuError> {
     if !so.is_file() {
         return Err(FmuError::Library { path, message: "no such file (binaries/linux64/<modelIdentifier>.so)".into() });
     }
+    let fail = |message: String| FmuError::Library { path: path.clone(), message };
     // SAFETY: loading a shared library runs its initialisers; an FMU is trusted code by definition.
-    let library = unsafe { libloading::Library::new(so) }
-        .map_err(|e| FmuError::Library { path: path.clone(), message: e.to_string() })?;
+    let library = match unsafe { libloading::Library::new(so) } {
+        Ok(library) => library,
+        // A binary that runs Python code in its host gets the host's libpython, then loads.
+        Err(e) if super::python::is_missing(&e.to_string()) => {
+            super::python::provide().map_err(|why| fail(format!("{e}: {why}")))?;
+            // SAFETY: as above.
+            unsafe { libloading::Library::new(so) }.map_err(|e| fail(e.to_string()))?
+        }
+        Err(e) => return Err(fail(e.to_string())),
+    };
     macro_rules! required {
         ($name:literal) => {
             // SAFETY: the symbol has the signature the FMI 2.0 standard gives it.

@@ -2,7 +2,8 @@
 //!
 //! - [`archive`]: unpacking a `.fmu` safely; [`model_description`]: `modelDescription.xml` read with
 //!   quick-xml + serde; [`fmu`]: loading the binary and the safe, `Result`-returning call API;
-//!   [`log`]: the C logger shim that formats the FMUs' variadic messages;
+//!   [`log`]: the C logger shim that formats the FMUs' variadic messages; [`python`]: the Python
+//!   runtime a pythonfmu FMU needs from its host;
 //! - [`system`]: the system description file; [`source`]: input signals;
 //! - [`algorithm`]: Jacobi, Gauss-Seidel and iterative coupling (and when each is stable);
 //! - [`run`]: running a system and recording it; [`single`]: the one-FMU shortcut; [`cli`]: the
@@ -14,6 +15,7 @@ pub mod cli;
 pub mod fmu;
 pub mod log;
 pub mod model_description;
+pub mod python;
 pub mod run;
 pub mod single;
 pub mod source;

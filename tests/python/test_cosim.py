@@ -6,7 +6,7 @@
 - A foreign FMU: a spring-mass oscillator built here with pythonfmu, run by the master's one-FMU shortcut
   (inputs from a CSV, a parameter) and by fmpy's simulate_fmu, gives the same results. pythonfmu's binary
   expects the host process to provide libpython (the FMU declares needsExecutionTool="true"): the master
-  is started with the interpreter's libpython preloaded.
+  loads it itself (slosh::cosim::python), and says what to do when it cannot.
 - Failure paths with a pythonfmu FMU that fails on purpose (fmi2Fatal, a failing fmi2Terminate): the
   run stops with a non-zero exit code and the FMU's own message, the results up to the failure are
   kept, and no function is called on an instance the standard declares unusable; a discarded step
@@ -16,7 +16,6 @@
 import os
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 import numpy as np
@@ -107,14 +106,6 @@ class Oscillator(Fmi2Slave):
 '''
 
 
-def libpython():
-    name = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
-    path = Path(sysconfig.get_config_var("LIBDIR")) / name
-    if not path.exists():
-        pytest.skip(f"this interpreter has no shared libpython ({path}) for the pythonfmu FMU to use")
-    return str(path)
-
-
 def test_master_runs_a_pythonfmu_fmu_like_fmpy(tmp_path):
     from fmpy import simulate_fmu
     from pythonfmu.builder import FmuBuilder
@@ -125,9 +116,8 @@ def test_master_runs_a_pythonfmu_fmu_like_fmpy(tmp_path):
     t = np.array([0.0, 1.0, 2.0, 3.0])
     force = np.array([0.0, 4.0, -2.0, 1.0])
     (tmp_path / "in.csv").write_text("time,F\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, force)))
-    env = dict(os.environ, LD_PRELOAD=libpython())
     master(str(fmu), "--stop", "3", "--step", "0.01", "--input", str(tmp_path / "in.csv"), "--param", "k=80",
-           "--out", str(tmp_path / "rust.csv"), env=env)
+           "--out", str(tmp_path / "rust.csv"))
     names, rust = read_results(tmp_path / "rust.csv")
     assert names == ["time", "x", "v"]
     inputs = np.array(list(zip(t, force)), dtype=[("time", np.float64), ("F", np.float64)])
@@ -199,9 +189,7 @@ def run_faulty(tmp_path, fmu, mode, complete=False):
     """The master's error and the rows it kept: in out.csv if the run was complete, else in
     out.partial.csv, whose last line says it is partial (and no out.csv)."""
     out = tmp_path / "out.csv"
-    env = dict(os.environ, LD_PRELOAD=libpython())
-    stderr = failing_master(str(fmu), "--stop", "1", "--step", "0.1", "--param", f"mode={mode}", "--out", str(out),
-                            env=env)
+    stderr = failing_master(str(fmu), "--stop", "1", "--step", "0.1", "--param", f"mode={mode}", "--out", str(out))
     if complete:
         return stderr, read_results(out)[1]
     partial = tmp_path / "out.partial.csv"
@@ -215,10 +203,8 @@ def test_a_discarded_step_the_fmu_ends_on_ends_the_run_normally_and_terminates_i
     fmi2Discard: the FMU ended the simulation, and the run ends there normally (exit 0, as fmpy does),
     with a note that gives the FMU's message; the results up to it are complete."""
     out = tmp_path / "out.csv"
-    env = dict(os.environ, LD_PRELOAD=libpython())
     run = subprocess.run([CARGO, "run", "-q", "--release", "--", "cosim", str(faulty_fmu), "--stop", "1", "--step", "0.1",
-                          "--param", "mode=1", "--out", str(out), "--quiet"], cwd=ROOT, capture_output=True, text=True,
-                         env=env)
+                          "--param", "mode=1", "--out", str(out), "--quiet"], cwd=ROOT, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert "note: Faulty ended the simulation at t = 0.5 s" in run.stderr and "cannot step from 0.5" in run.stderr
     assert "a warning from the initialisation" in run.stderr, "a warning is shown without debug logging"
@@ -243,10 +229,8 @@ def test_a_failing_terminate_fails_the_run_and_keeps_every_result(tmp_path, faul
 
 
 def test_unusable_outputs_after_initialisation_claim_no_results(tmp_path, faulty_fmu):
-    env = dict(os.environ, LD_PRELOAD=libpython())
     out = tmp_path / "out.csv"
-    stderr = failing_master(str(faulty_fmu), "--stop", "1", "--step", "0.1", "--param", "mode=4", "--out", str(out),
-                            env=env)
+    stderr = failing_master(str(faulty_fmu), "--stop", "1", "--step", "0.1", "--param", "mode=4", "--out", str(out))
     assert "after the initialisation: Faulty.y is not finite (NaN)" in stderr, stderr
     assert "results" not in stderr and not out.exists(), "no results file is claimed or left"
 
@@ -256,3 +240,12 @@ def test_a_failing_read_of_a_recorded_output_keeps_the_rows_before_it(tmp_path, 
     assert "stopped at t = 0.4 s" in stderr and "fmi2GetInteger returned fmi2Fatal" in stderr, stderr
     np.testing.assert_allclose(rows[:, 0], np.arange(5) / 10, atol=1e-12)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.partial.csv"], "no temporary file is left"
+
+
+def test_without_a_shared_libpython_the_master_says_what_to_do(tmp_path, faulty_fmu):
+    """The interpreter SLOSH_PYTHON names has no shared libpython (here it is no interpreter at all):
+    the error names the missing symbol, why the FMU needs it and how to provide it."""
+    env = dict(os.environ, SLOSH_PYTHON=str(tmp_path / "no-python"))
+    stderr = failing_master(str(faulty_fmu), "--stop", "1", "--step", "0.1", "--out", str(tmp_path / "o.csv"), env=env)
+    assert "undefined symbol: _Py" in stderr and "needsExecutionTool = true" in stderr, stderr
+    assert "set SLOSH_PYTHON to a Python 3 interpreter with a shared libpython" in stderr, stderr

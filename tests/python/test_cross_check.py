@@ -11,7 +11,6 @@ however it writes the interpolation.
 import os
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
@@ -43,14 +42,6 @@ def build(tmp_path_factory):
     return fmu
 
 
-def libpython():
-    name = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
-    path = Path(sysconfig.get_config_var("LIBDIR")) / name
-    if not path.exists():
-        pytest.skip(f"this interpreter has no shared libpython ({path}) for the pythonfmu FMU to use")
-    return str(path)
-
-
 def master(fmu, tmp_path, stop=None, step=None, input=None, params=()):
     """Runs `slosh cosim FMU` (or a system file, `stop` None) and returns (its result as fmpy reads a
     cross-check CSV, stderr)."""
@@ -62,9 +53,8 @@ def master(fmu, tmp_path, stop=None, step=None, input=None, params=()):
         args += ["--input", str(input)]
     for p in params:
         args += ["--param", p]
-    env = dict(os.environ, LD_PRELOAD=libpython())
     run = subprocess.run([CARGO, "run", "-q", "--release", "--", "cosim", *args], cwd=ROOT, capture_output=True,
-                         text=True, env=env)
+                         text=True)
     assert run.returncode == 0, f"slosh cosim {' '.join(args)} failed:\n{run.stdout}\n{run.stderr}"
     return read_csv(out), run.stderr
 
@@ -217,8 +207,7 @@ def test_connections_of_every_type_pass_values_as_fmpy_passes_them(build, tmp_pa
 
 def failing_master(target, tmp_path, *args):
     run = subprocess.run([CARGO, "run", "-q", "--release", "--", "cosim", str(target), "--out",
-                          str(tmp_path / "o.csv"), "--quiet", *args], cwd=ROOT, capture_output=True, text=True,
-                         env=dict(os.environ, LD_PRELOAD=libpython()))
+                          str(tmp_path / "o.csv"), "--quiet", *args], cwd=ROOT, capture_output=True, text=True)
     assert run.returncode == 1, run.stderr
     return run.stderr
 
