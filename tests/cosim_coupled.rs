@@ -269,3 +269,44 @@ fn a_stopped_run_whose_plot_fails_too_says_both() {
     let e = run_system(&path, &options).unwrap_err().to_string();
     assert!(e.contains("diverges") && e.contains("the plot could not be drawn either"), "{e}");
 }
+
+/// A system's results name each column `instance.variable`, in quotes, without units (what pandas or
+/// the FMI cross-check tools look a column up by); `output.header = "units"` adds them, and
+/// `--header` (RunOptions::header) overrides the file.
+#[test]
+fn the_results_header_names_the_variables_unless_units_are_asked_for() {
+    use slosh::output::csv::Header;
+    let dir = scratch("header");
+    let body = |header: &str| {
+        format!(
+            "stop = 0.02\nstep = 0.01\n[[fmu]]\nname = \"support\"\npath = \"{{support}}\"\n[output]\nvariables = [\"support.u\", \"support.a_tank\"]\nfile = \"out.csv\"\n{header}"
+        )
+    };
+    let first = |options: &RunOptions, header: &str| {
+        run_system(&system_file(dir.path(), &body(header)), options).unwrap();
+        std::fs::read_to_string(dir.path().join("out.csv")).unwrap().lines().next().unwrap().to_string()
+    };
+    let plain = r#""time","support.u","support.a_tank""#;
+    let units = "time [s],support.u [m],support.a_tank [m/s2]";
+    assert_eq!(first(&RunOptions::default(), ""), plain);
+    assert_eq!(first(&RunOptions::default(), "header = \"units\"\n"), units);
+    let names = RunOptions { header: Some(Header::Names), ..RunOptions::default() };
+    assert_eq!(first(&names, "header = \"units\"\n"), plain);
+}
+
+/// The tank and its support form an algebraic loop, as the FMUs now declare their direct
+/// feedthrough (the support's a_tank follows F_fluid, the tank's net force a_x): the master names
+/// its connections (and notes it when an explicit algorithm lags it). A chain without a way back is
+/// none. (The FMUs declared no direct dependency: no loop could be seen.)
+#[test]
+fn the_tank_on_its_support_is_an_algebraic_loop() {
+    let dir = scratch("loop");
+    let coupled = system_file(dir.path(), &system("jacobi", 0.01, 0.1, &support(5000.0, 0.4, 0.02), 3, HARMONIC));
+    let system = slosh::cosim::system::System::load(&coupled).unwrap();
+    assert_eq!(system.algebraic_loop, ["support.a_tank → tank.a_x", "tank.force_net_x → support.F_fluid"]);
+    let chain = system_file(
+        dir.path(),
+        "stop = 0.1\nstep = 0.01\n[[fmu]]\nname = \"support\"\npath = \"{support}\"\n[[fmu]]\nname = \"tank\"\npath = \"{tank}\"\n[[connection]]\nfrom = \"support.a_tank\"\nto = \"tank.a_x\"\n",
+    );
+    assert!(slosh::cosim::system::System::load(&chain).unwrap().algebraic_loop.is_empty());
+}

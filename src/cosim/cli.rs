@@ -3,9 +3,11 @@
 //! ```text
 //! slosh cosim system.toml [--out results.csv] [--plot results.svg] [--quiet]
 //! slosh cosim model.fmu --stop T --step H [--start T0] [--input in.csv] [--param name=value …] --out out.csv [--plot p.svg]
+//! … [--header names|units]
 //! ```
 
 use super::{CosimError, RunOptions, RunSummary, SingleRun, run_fmu, run_system};
+use crate::output::csv::Header;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,8 +26,10 @@ pub struct CosimArgs {
     /// One FMU: start time [s].
     #[arg(long, default_value_t = 0.0)]
     pub start: f64,
-    /// One FMU: CSV of inputs (a `time` column and one column per input variable, interpolated linearly;
-    /// a unit in brackets in a header, `a_x [m/s2]`, must be the variable's).
+    /// One FMU: CSV of inputs in the FMI cross-check format (a `time` column and one column per input
+    /// variable; continuous Real inputs interpolated linearly, a time written twice a jump, other
+    /// inputs held from row to row; a unit in brackets in a header, `a_x [m/s2]`, must be the
+    /// variable's).
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// One FMU: a parameter value `name=value` (repeatable).
@@ -37,6 +41,11 @@ pub struct CosimArgs {
     /// Also plot the recorded variables as SVG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// The results' header: `names`, the variable names alone in quotes ("time","x"), as the FMI
+    /// cross-check rules and fmpy write them; `units`, each with its unit (time [s],x [m]). Default:
+    /// the system file's `output.header`, else names.
+    #[arg(long, value_enum)]
+    pub header: Option<Header>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -79,7 +88,12 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
         }
         run_system(
             &args.target,
-            &RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone() },
+            &RunOptions {
+                progress: !args.quiet,
+                results: args.out.clone(),
+                plot: args.plot.clone(),
+                header: args.header,
+            },
         )
     } else {
         let (Some(stop), Some(step), Some(out)) = (args.stop, args.step, &args.out) else {
@@ -95,12 +109,16 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
                 parameters: args.params.clone(),
                 out: out.clone(),
                 plot: args.plot.clone(),
+                header: args.header,
             },
             !args.quiet,
         )
     };
     match result {
-        Ok(RunSummary { steps, results, plot, iterations }) => {
+        Ok(RunSummary { steps, results, plot, iterations, ended }) => {
+            if let Some(end) = ended {
+                eprintln!("note: {end}");
+            }
             let say = |line: String| crate::output::csv::print_summary(&results, &line);
             say(format!("{steps} steps; results in {}", results.display()));
             if let Some(p) = plot {

@@ -1,15 +1,16 @@
 //! Running a checked [`System`]: instantiate and initialise every FMU, step them with the chosen
-//! algorithm on the grid start, start + h, …, stop, and record the outputs (CSV with units, optional
+//! algorithm on the grid start, start + h, …, stop (and to the times between where an input jumps:
+//! [`Steps`]), and record the outputs (CSV with units, optional
 //! SVG plot, progress bar). When an FMU fails or the coupling diverges, the rows up to the last good
 //! communication point are still written and the error says where they are.
 
 use super::algorithm::{Coupling, StepError};
 use super::fmu::FmuError;
-use super::model_description::BaseType;
-use super::system::{Probe, StartValue, System, SystemError};
+use super::source::same_time;
+use super::system::{Algorithm, Probe, StartValue, System, SystemError};
 use crate::model::Channel;
 use crate::output::WriteError;
-use crate::output::csv::ResultsWriter;
+use crate::output::csv::{Header, Naming, ResultsWriter};
 use crate::output::plot::{Panel, Series, plot};
 use crate::output::progress::Progress;
 use std::path::{Path, PathBuf};
@@ -70,9 +71,10 @@ impl CosimError {
 pub struct RunOptions {
     /// Draw a progress bar on a terminal.
     pub progress: bool,
-    /// Override the system file's results and plot paths.
+    /// Override the system file's results and plot paths, and its header.
     pub results: Option<PathBuf>,
     pub plot: Option<PathBuf>,
+    pub header: Option<Header>,
 }
 
 /// What a finished run did.
@@ -83,6 +85,24 @@ pub struct RunSummary {
     pub plot: Option<PathBuf>,
     /// Iterative algorithm: iterations in total and the most in one step.
     pub iterations: (usize, usize),
+    /// An FMU that ended the simulation before the stop time.
+    pub ended: Option<EarlyEnd>,
+}
+
+/// An FMU ended the simulation before the stop time: its step returned fmi2Discard and
+/// fmi2GetBooleanStatus(fmi2Terminated) said true. The run ends there, normally. The results end at
+/// the FMU's last successful time when it runs alone (a row there, as fmpy records it), at the last
+/// communication point every FMU reached when there are several.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "{instance} ended the simulation at t = {at} s (fmi2DoStep returned fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true): the results end at t = {results_end} s{}",
+    messages.iter().map(|m| format!("\n  {m}")).collect::<String>()
+)]
+pub struct EarlyEnd {
+    pub instance: String,
+    pub at: f64,
+    pub results_end: f64,
+    pub messages: Vec<super::log::LogMessage>,
 }
 
 /// Loads `path` (a system TOML file) and runs it.
@@ -119,6 +139,57 @@ impl Grid {
     }
 }
 
+/// The steps of a run: the grid's, each split at the times in between where an input jumps (fmpy and
+/// fmusim step to an input's jump too, when the FMUs can vary their step), as (t, t_end) in order.
+#[derive(Clone, Debug)]
+pub struct Steps {
+    grid: Grid,
+    /// Jump times, in order; those up to `t` are spent.
+    jumps: std::collections::VecDeque<f64>,
+    /// The next grid point's index, and the time reached.
+    k: usize,
+    t: f64,
+}
+
+impl Steps {
+    pub fn new(grid: Grid, jumps: impl IntoIterator<Item = f64>) -> Steps {
+        let mut jumps: Vec<f64> = jumps.into_iter().collect();
+        jumps.sort_by(f64::total_cmp);
+        Steps { grid, jumps: jumps.into(), k: 1, t: grid.start }
+    }
+
+    /// Whether every step has been taken.
+    pub fn done(&self) -> bool {
+        self.k > self.grid.steps
+    }
+}
+
+impl Iterator for Steps {
+    type Item = (f64, f64);
+
+    fn next(&mut self) -> Option<(f64, f64)> {
+        if self.done() {
+            return None;
+        }
+        let point = self.grid.time(self.k);
+        while self.jumps.front().is_some_and(|&j| j <= self.t || same_time(j, self.t)) {
+            self.jumps.pop_front();
+        }
+        let t_end = match self.jumps.front() {
+            Some(&j) if j < point && !same_time(j, point) => {
+                self.jumps.pop_front();
+                j
+            }
+            _ => {
+                self.k += 1;
+                point
+            }
+        };
+        let t = std::mem::replace(&mut self.t, t_end);
+        Some((t, t_end))
+    }
+}
+
 fn set_start(inst: &mut super::fmu::Instance, vr: u32, v: &StartValue) -> Result<(), FmuError> {
     match v {
         StartValue::Real(x) => inst.set_real(&[vr], &[*x]),
@@ -129,16 +200,8 @@ fn set_start(inst: &mut super::fmu::Instance, vr: u32, v: &StartValue) -> Result
 }
 
 /// The recorded values, in probe order.
-fn row(coupling: &mut Coupling, probes: &[Probe]) -> Result<Vec<f64>, FmuError> {
-    probes
-        .iter()
-        .map(|p| match p.base {
-            BaseType::Real => Ok(coupling.value(p.port.instance, p.port.vr).unwrap_or(f64::NAN)),
-            BaseType::Integer => Ok(coupling.instances[p.port.instance].get_integer(&[p.port.vr])?[0] as f64),
-            BaseType::Boolean => Ok(coupling.instances[p.port.instance].get_boolean(&[p.port.vr])?[0] as u8 as f64),
-            BaseType::String => unreachable!("a system records numeric variables only (System::resolve)"),
-        })
-        .collect()
+fn row(coupling: &Coupling, probes: &[Probe]) -> Vec<f64> {
+    probes.iter().map(|p| coupling.value(p.port.instance, (p.port.base, p.port.vr)).unwrap_or(f64::NAN)).collect()
 }
 
 /// Runs a checked system.
@@ -155,7 +218,9 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         probes,
         results,
         plot: plot_path,
+        header,
         inputs,
+        algebraic_loop,
     } = system;
     // The keys are the options' where they replace the file's (and in a run of one FMU).
     let results_key = if options.results.is_some() { "--out" } else { "output.file" };
@@ -166,6 +231,15 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         std::iter::once((results_key, results.as_path())).chain(plot_path.as_deref().map(|p| (plot_key, p))).collect();
     let inputs: Vec<(&str, &Path)> = inputs.iter().map(|(k, p)| (k.as_str(), p.as_path())).collect();
     crate::output::distinct::check(&outputs, &inputs).map_err(CosimError::Outputs)?;
+    if !algebraic_loop.is_empty() && algorithm != Algorithm::Iterative {
+        eprintln!(
+            "note: an algebraic loop ({}: each output depends directly on the input before it, as the FMUs \
+             declare): \"{}\" lags it by a step, which is stable only while the loop's gain stays below 1 \
+             (a tank's impulsive liquid mass below its support's mass); algorithm = \"iterative\" solves it",
+            algebraic_loop.join(", "),
+            algorithm.name()
+        );
+    }
     // Instantiate and initialise.
     let mut instances = Vec::with_capacity(nodes.len());
     for n in &nodes {
@@ -178,16 +252,37 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         instances.push(inst);
     }
     let mut extra = vec![Vec::new(); nodes.len()];
-    for p in probes.iter().filter(|p| p.base == BaseType::Real) {
-        extra[p.port.instance].push(p.port.vr);
+    for p in &probes {
+        extra[p.port.instance].push((p.port.base, p.port.vr));
     }
+    // Inputs that jump between grid points get a communication point there if every FMU can vary its
+    // step; otherwise the jump reaches the FMUs at the next grid point.
+    let jumps: Vec<f64> = sources
+        .iter()
+        .flat_map(|s| s.signal.jumps())
+        .filter(|&j| j > start && j < stop && !same_time(j, start) && !same_time(j, stop))
+        .collect();
+    let rigid = nodes.iter().find(|n| !n.fmu.description.co_simulation.can_handle_variable_communication_step_size);
+    let jumps = match rigid {
+        Some(n) if !jumps.is_empty() => {
+            eprintln!(
+                "warning: an input jumps at t = {} s, and FMU instance `{}` cannot vary its step \
+                 (canHandleVariableCommunicationStepSize = false): jumps between communication points reach \
+                 the FMUs at the next one",
+                crate::bounds::number(jumps[0]),
+                n.name
+            );
+            Vec::new()
+        }
+        _ => jumps,
+    };
     let mut coupling = Coupling::new(instances, connections, sources, extra);
     coupling.set_sources(start).map_err(CosimError::Setup)?;
     for inst in &mut coupling.instances {
         inst.exit_initialization_mode().map_err(CosimError::Setup)?;
     }
     coupling.read_all().map_err(CosimError::Initial)?;
-    let first = row(&mut coupling, &probes).map_err(|e| CosimError::Initial(e.into()))?;
+    let first = row(&coupling, &probes);
     // Record.
     let channels: Vec<Channel> = probes
         .iter()
@@ -198,7 +293,8 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
             description: String::new(),
         })
         .collect();
-    let mut writer = ResultsWriter::create(&results, &channels)?;
+    let header = options.header.unwrap_or(header);
+    let mut writer = ResultsWriter::create_named(&results, &channels, Naming::Replace, header)?;
     let mut history: Vec<Vec<(f64, f64)>> =
         vec![Vec::new(); if plot_path.is_some() { probes.len().min(MAX_PLOT_PANELS) } else { 0 }];
     let mut record = |writer: &mut ResultsWriter, t: f64, values: &[f64]| -> Result<(), WriteError> {
@@ -220,22 +316,31 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     }
     let progress = Progress::new(stop - start, options.progress);
     let mut failure = None;
-    for k in 0..grid.steps {
-        let (t, t_end) = (grid.time(k), grid.time(k + 1));
+    let mut steps = Steps::new(grid, jumps);
+    let mut ended = None;
+    while let Some((t, t_end)) = steps.next() {
         // A step, or the reading of what it recorded, that fails stops the run at t: the rows up to
         // t are finished like those of a complete run, and the FMUs terminated.
-        let values = coupling
-            .step(algorithm, &iteration, t, t_end)
-            .and_then(|()| row(&mut coupling, &probes).map_err(StepError::from));
-        match values {
-            Ok(values) => record(&mut writer, t_end, &values)?,
+        let stepped = coupling.step(algorithm, &iteration, t, t_end).map(|ended| (ended, row(&coupling, &probes)));
+        match stepped {
+            Ok((None, values)) => record(&mut writer, t_end, &values)?,
+            Ok((Some(end), values)) => {
+                let alone = coupling.instances.len() == 1;
+                let results_end = if alone { end.at } else { t };
+                if alone && !same_time(end.at, t) {
+                    record(&mut writer, end.at, &values)?;
+                }
+                let instance = coupling.instances[end.instance].name.clone();
+                ended = Some(EarlyEnd { instance, at: end.at, results_end, messages: end.messages });
+                break;
+            }
             Err(cause) => {
                 failure = Some((t, Cut::Step(cause)));
                 break;
             }
         }
         progress.set(t_end - start);
-        if let Some(signal) = crate::interrupt::requested().filter(|_| k + 1 < grid.steps) {
+        if let Some(signal) = crate::interrupt::requested().filter(|_| !steps.done()) {
             failure = Some((t_end, Cut::Interrupted(signal)));
             break;
         }
@@ -274,7 +379,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
     }
     plotted.transpose()?;
     terminated.map_err(|cause| CosimError::Terminate { cause, results: results.clone() })?;
-    Ok(RunSummary { steps, results, plot: plot_path, iterations: coupling.iterations })
+    Ok(RunSummary { steps, results, plot: plot_path, iterations: coupling.iterations, ended })
 }
 
 #[cfg(test)]
@@ -283,6 +388,16 @@ mod tests {
 
     fn points(g: Grid) -> Vec<f64> {
         (0..=g.steps).map(|k| g.time(k)).collect()
+    }
+
+    /// Steps end at the grid's points and at the jumps between them; a jump at (or within rounding
+    /// of) a grid point, the start or a jump already reached adds none.
+    #[test]
+    fn steps_stop_at_jumps_between_grid_points() {
+        let steps: Vec<(f64, f64)> = Steps::new(Grid::new(0.0, 1.0, 0.25), [0.6, 0.5 + 1e-13, 0.1, 0.6, 0.0]).collect();
+        assert_eq!(steps, [(0.0, 0.1), (0.1, 0.25), (0.25, 0.5), (0.5, 0.6), (0.6, 0.75), (0.75, 1.0)]);
+        let mut s = Steps::new(Grid::new(0.0, 0.5, 0.25), []);
+        assert_eq!((s.next(), s.done(), s.next(), s.done()), (Some((0.0, 0.25)), false, Some((0.25, 0.5)), true));
     }
 
     #[test]

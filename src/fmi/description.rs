@@ -2,7 +2,7 @@
 //! [`ModelInfo`] — never hand-edited, so the XML and the binary cannot drift apart.
 
 use super::model::ModelInfo;
-use super::variables::{Causality, Enumeration, Kind, Variable};
+use super::variables::{BaseType, Causality, Enumeration, Kind, Variable};
 use std::fmt::Write;
 
 /// The log categories, named as FMI 2.0 suggests: a message's category follows from its status.
@@ -209,24 +209,32 @@ fn xml_with_guid(info: &ModelInfo, guid: &str) -> Result<String, UnknownUnit> {
     }
     let _ = writeln!(x, "  </ModelVariables>");
 
-    // Outputs are computed from the state at the communication point, not from the inputs set there:
-    // no direct feedthrough, hence empty dependencies.
-    let outputs: Vec<usize> = info
+    // Each output depends directly on the inputs it declares (their 1-based indices), on none else.
+    let index = |vr: u32| {
+        info.variables
+            .iter()
+            .position(|v| v.causality == Causality::Input && v.kind.base() == BaseType::Real && v.vr == vr)
+    };
+    let outputs: Vec<(usize, String)> = info
         .variables
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| i + 1)
+        .map(|(i, v)| {
+            let inputs: Vec<String> =
+                v.depends_on.iter().filter_map(|&vr| index(vr)).map(|j| (j + 1).to_string()).collect();
+            (i + 1, inputs.join(" "))
+        })
         .collect();
     let _ = writeln!(x, "  <ModelStructure>");
     if !outputs.is_empty() {
         let _ = writeln!(x, "    <Outputs>");
-        for i in &outputs {
-            let _ = writeln!(x, r#"      <Unknown index="{i}" dependencies=""/>"#);
+        for (i, dependencies) in &outputs {
+            let _ = writeln!(x, r#"      <Unknown index="{i}" dependencies="{dependencies}"/>"#);
         }
         let _ = writeln!(x, "    </Outputs>");
         let _ = writeln!(x, "    <InitialUnknowns>");
-        for i in &outputs {
+        for (i, _) in &outputs {
             let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
         }
         let _ = writeln!(x, "    </InitialUnknowns>");
@@ -241,21 +249,28 @@ const INTERFACE: &str = r#"
 <h2>Co-simulation interface (FMI 2.0)</h2>
 <ul>
 <li>Each fmi2DoStep lands exactly on currentCommunicationPoint + communicationStepSize, sub-stepping inside;
-variable step sizes are allowed. currentCommunicationPoint must be the instance's time (up to rounding,
+variable step sizes are allowed. The model's clock counts whole nanoseconds: the end of each step is snapped to
+the nearest nanosecond before the model sees it, so that masters that compute the same points differently (t0 +
+k&middot;h, a running sum, integer nanoseconds) give bitwise the same results; a point already on the nanosecond
+grid (any time written with nine decimals or fewer) is taken as it is, and a step that ends less than half a
+nanosecond after its start is fmi2Error. currentCommunicationPoint must be the instance's time (up to rounding,
 10<sup>-9</sup> relative) and the step size finite and &gt; 0, else fmi2Error. So is a step that would end after the
 stopTime given to fmi2SetupExperiment (as FMI 2.0 requires), up to the same rounding.</li>
 <li>Inputs are held constant over a step at the value set at its start, unless the master gives a first
 derivative with fmi2SetRealInputDerivatives (order 1, <code>canInterpolateInputs</code>): the input is then the
 ramp u(t) + u'(t)&middot;(&tau; &minus; t). Derivatives apply to the step that follows them only.</li>
-<li>Outputs are computed from the state at the communication point; they do not change when an input is
-set (no direct feedthrough: <code>dependencies=""</code>).</li>
+<li>An output that depends directly on an input declares it (<code>dependencies</code> in ModelStructure, direct
+feedthrough) and follows it: set the input at a communication point and the output read there is computed from
+the value set (the state is not stepped; the next step starts from it as before). The other outputs follow the
+state alone (<code>dependencies=""</code>).</li>
 <li>Parameters are fixed: settable only before fmi2ExitInitializationMode.</li>
 <li>The state machine of the standard is enforced. A call in the wrong state, an unknown value reference, a
 null pointer or a non-finite or out-of-range value is fmi2Error with the reason logged; after fmi2Error the
 instance is in the error state, left by fmi2Reset or fmi2SetFMUstate.</li>
 <li>A step the model cannot finish returns fmi2Discard: the model stays at its last good state, which
-fmi2GetRealStatus(fmi2LastSuccessfulTime) reports, outputs are those of that state, and
-fmi2GetBooleanStatus(fmi2Terminated) is true.</li>
+fmi2GetRealStatus(fmi2LastSuccessfulTime) reports, and outputs are those of that state.
+fmi2GetBooleanStatus(fmi2Terminated) is false: the model did not end the simulation, it failed a step, which a
+master may take again from a saved FMU state (a shorter step, say) or end as a failure.</li>
 <li>FMU state can be got, set and serialised (JSON, tied to the GUID); restoring and continuing gives bitwise
 the uninterrupted run. Many instances may live in one process and in different threads.</li>
 <li>Log categories: logStatusError (calls that return fmi2Error), logStatusDiscard (fmi2Discard) and
@@ -342,6 +357,14 @@ mod tests {
         assert_eq!(x.matches(r#"<Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>"#).count(), 1, "{x}");
         assert!(x.contains(r#"<Integer min="0" max="4" start="2"/>"#), "{x}");
         assert!(x.contains(r#"<Unknown index="2" dependencies=""/>"#), "{x}");
+        // A direct feedthrough names the input's index.
+        let x = model_description_xml(&info(vec![
+            Variable::parameter("n", 2, Kind::Integer { min: None, max: None }, Value::Integer(2), ""),
+            Variable::input("u", 0, "m", 0.0, ""),
+            Variable::output("y", 1, "m", "").depending_on(&[0]),
+        ]))
+        .unwrap();
+        assert!(x.contains(r#"<Unknown index="3" dependencies="2"/>"#), "{x}");
     }
 
     #[test]

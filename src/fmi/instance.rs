@@ -5,6 +5,7 @@ use super::description::guid;
 use super::logger::{DISCARD, ERROR, Logger, Status, WARNING};
 use super::model::{Experiment, FmuModel, Inputs, StepFailure};
 use super::variables::{BaseType, Causality, Table, Value, ValueRef, Values, check_value};
+use crate::clock::snap;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ffi::CString;
@@ -77,6 +78,10 @@ pub struct State<M> {
     derivatives: BTreeMap<ValueRef, f64>,
     /// The model, once built from the current parameters.
     model: Option<M>,
+    /// Inputs were set since the outputs were computed: the outputs that depend on them directly are
+    /// computed anew before they are read.
+    #[serde(default)]
+    inputs_set: bool,
 }
 
 /// The serialised form of a state: tied to the GUID so that a state of another FMU is refused, and
@@ -157,6 +162,7 @@ impl<M: FmuModel> Instance<M> {
             values: table.start_values(),
             derivatives: BTreeMap::new(),
             model: None,
+            inputs_set: false,
         }
     }
 
@@ -229,6 +235,7 @@ impl<M: FmuModel> Instance<M> {
         if let Some(tol) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
             return Err(Failure::error(format!("tolerance = {tol}: must be a finite number > 0")));
         }
+        let start = snap(start);
         self.state.experiment = Experiment { start_time: start, tolerance, stop_time: stop };
         self.state.time = start;
         Ok(())
@@ -314,9 +321,11 @@ impl<M: FmuModel> Instance<M> {
             check_value(v, &value).map_err(|e| Failure::error(format!("{} = {}: {e}", v.name, value.to_xml())))?;
             checked.push((i, value));
         }
+        let inputs = checked.iter().any(|(i, _)| self.table.variables()[*i].causality == Causality::Input);
         for (i, value) in checked {
             self.state.values[i] = value;
         }
+        self.state.inputs_set |= inputs;
         if self.state.phase != StepComplete {
             // Parameters or start inputs changed: the model is rebuilt from them when needed.
             self.state.model = None;
@@ -327,12 +336,34 @@ impl<M: FmuModel> Instance<M> {
     pub fn get(&mut self, base: BaseType, vrs: &[ValueRef]) -> Result<Vec<Value>, Failure> {
         self.require(READABLE)?;
         let indices = vrs.iter().map(|&vr| self.lookup(base, vr, Access::Get)).collect::<Result<Vec<_>, _>>()?;
-        if self.state.phase == InitializationMode
-            && indices.iter().any(|&i| self.table.variables()[i].causality == Causality::Output)
-        {
+        let outputs = indices.iter().any(|&i| self.table.variables()[i].causality == Causality::Output);
+        if self.state.phase == InitializationMode && outputs {
             self.ensure_model()?;
         }
+        if self.state.phase == StepComplete && outputs && self.state.inputs_set {
+            self.feed_through()?;
+        }
         Ok(indices.into_iter().map(|i| self.state.values[i].clone()).collect())
+    }
+
+    /// The outputs computed anew from the inputs set at the current communication point (direct
+    /// feedthrough); if they would not be finite, the call fails and the model stays as it was.
+    fn feed_through(&mut self) -> Result<(), Failure> {
+        let before = self.state.model.clone();
+        let State { model, values, derivatives, .. } = &mut self.state;
+        let inputs = Inputs { values: Values { table: &self.table, slots: values }, derivatives };
+        if let Some(m) = model {
+            m.feed_through(inputs).map_err(|e| Failure::error(e.0))?;
+        }
+        if let Err(f) = self.update_outputs() {
+            self.state.model = before;
+            return Err(Failure::error(format!(
+                "the outputs for the inputs set at t = {} s: {}",
+                self.state.time, f.message
+            )));
+        }
+        self.state.inputs_set = false;
+        Ok(())
     }
 
     /// Keeps C copies of strings returned to the master until the next fmi2GetString.
@@ -385,20 +416,30 @@ impl<M: FmuModel> Instance<M> {
                 t + h
             )));
         }
+        // The model steps from its own time to the end on its clock, not to the master's rounding.
+        let end = snap(t + h);
+        if end <= now {
+            return Err(Failure::error(format!(
+                "communicationStepSize = {h} s: the step ends at t = {end} s on the model clock (whole \
+                 nanoseconds), not after its start t = {now} s"
+            )));
+        }
         self.ensure_model()?;
         // A step whose outputs are not finite (an input finite but far out of range) is undone.
         let before = self.state.model.clone();
         let State { model, values, derivatives, .. } = &mut self.state;
         let inputs = Inputs { values: Values { table: &self.table, slots: values }, derivatives };
         let result = match model {
-            Some(m) => m.do_step(inputs, t, h),
+            Some(m) => m.do_step(inputs, now, end),
             None => return Err(Failure::error("internal error: no model after initialisation")),
         };
-        // Derivatives are those at this communication point: the next step holds unless given new ones.
+        // Derivatives are those at this communication point: the next step holds unless given new ones;
+        // the outputs are those of the step's end.
         self.state.derivatives.clear();
+        self.state.inputs_set = false;
         match result {
             Ok(()) => {
-                self.state.time = t + h;
+                self.state.time = end;
                 if let Err(failure) = self.update_outputs() {
                     // The failed update left the outputs of the start of the step in place.
                     (self.state.model, self.state.time, self.state.phase) = (before, now, StepFailed);
@@ -407,9 +448,9 @@ impl<M: FmuModel> Instance<M> {
                         failure.message
                     )));
                 }
-                self.logger.info(|| format!("stepped from t = {t} s to t = {} s", t + h));
+                self.logger.info(|| format!("stepped from t = {t} s to t = {end} s"));
                 match self.state.model.as_mut().and_then(M::step_note) {
-                    Some(note) => Err(Failure::warning(format!("at t = {} s: {note}", t + h))),
+                    Some(note) => Err(Failure::warning(format!("at t = {end} s: {note}"))),
                     None => Ok(()),
                 }
             }
@@ -438,10 +479,13 @@ impl<M: FmuModel> Instance<M> {
         Ok(self.state.time)
     }
 
-    /// fmi2GetBooleanStatus(fmi2Terminated): after a failed step the model cannot go on.
+    /// fmi2GetBooleanStatus(fmi2Terminated): whether the model ended the simulation. These models
+    /// never do: a failed step (fmi2Discard) is a failure, which a master may take again from a saved
+    /// state or end as one, not the end of the model's run (a master that reads it as such ends
+    /// normally: fmpy without a word).
     pub fn wants_to_terminate(&self) -> Result<bool, Failure> {
         self.require(STATUS_QUERY)?;
-        Ok(self.state.phase == StepFailed)
+        Ok(false)
     }
 
     /// Status kinds this FMU cannot report (it never returns fmi2Pending): fmi2Discard, per the standard.
@@ -525,7 +569,8 @@ mod tests {
         fn initialize(_: Values<'_>, _: Experiment) -> Result<Self, ModelError> {
             Ok(Integrator { x: 0.0 })
         }
-        fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
+        fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure> {
+            let h = t_end - t;
             let (u, du) = inputs.ramp(0).map_err(|e| StepFailure { last_good_time: t, message: e.0 })?;
             assert!(u != 666.0, "the number of the beast");
             if u.abs() > 100.0 {
@@ -537,6 +582,9 @@ mod tests {
         }
         fn outputs(&self) -> Vec<f64> {
             vec![self.x]
+        }
+        fn feed_through(&mut self, _: Inputs<'_>) -> Result<(), ModelError> {
+            Ok(())
         }
     }
 
@@ -573,7 +621,7 @@ mod tests {
         assert!(f.message.contains("last good state at t = 0.75 s: too fast"), "{}", f.message);
         assert_eq!(i.phase(), StepFailed);
         assert_eq!(i.last_successful_time().unwrap(), 0.75);
-        assert!(i.wants_to_terminate().unwrap());
+        assert!(!i.wants_to_terminate().unwrap(), "a failure, not the end of the model's run");
         assert_eq!(x(&mut i), 51.0, "outputs of the last good state");
         assert_eq!(i.do_step(0.75, 0.1).unwrap_err().status, ERROR, "no step after a failed one");
     }

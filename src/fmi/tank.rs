@@ -285,9 +285,29 @@ fn variables() -> Vec<Variable> {
         ));
     }
     for (k, c) in Outputs::channels(MAX_PROBES).into_iter().enumerate() {
-        v.push(Variable::output(c.name, vr::OUTPUTS + k as ValueRef, c.unit, c.description));
+        let feedthrough = if follows_a_x(&c.name) { &[vr::A_X][..] } else { &[] };
+        v.push(Variable::output(c.name, vr::OUTPUTS + k as ValueRef, c.unit, c.description).depending_on(feedthrough));
     }
     v
+}
+
+/// Whether the output channel `name` depends directly on a_x under some method: the elevations (the
+/// linear model's quasi-static tilt, the SPH surface's slope at the walls), and the loads, through the
+/// impulsive pressure −ρ a_x (x − L/2) (linear, nonlinear) or the ghosts' hydrostatic pressure under
+/// the body force (SPH). The convective force and the diagnostics follow the state alone.
+fn follows_a_x(name: &str) -> bool {
+    name.starts_with("eta_")
+        || matches!(
+            name,
+            "force_left"
+                | "force_right"
+                | "force_roof"
+                | "force_bottom"
+                | "force_net_x"
+                | "force_impulsive"
+                | "moment_base"
+                | "roof_pressure_max"
+        )
 }
 
 const DOCUMENTATION: &str = r#"
@@ -313,7 +333,8 @@ are the scene file's field paths.</li>
 <li>Parameters declare the fixed ranges of the scene validation as <code>min</code>/<code>max</code>, and a value
 outside them is refused when it is set (fmi2Error), whatever the method. FMI 2.0 bounds are inclusive: where the
 model needs a strict bound (<code>tank.length</code> &gt; 0, <code>linear.damping_ratio</code> &lt; 1, …), the
-bound itself is declared, and refused when initialisation mode is left. Ranges that depend on other
+nearest number inside it is declared (min = 5e-324, max = 0.9999999999999999), so every value within the declared
+bounds passes the parameter's own check. Ranges that depend on other
 parameters (<code>fill_height</code> &lt; <code>tank.height</code>, probes within the tank, the particle rows
 <code>sph.nx</code> gives in the fill depth and the lattice it gives over the tank, at most 4096² sites) are
 checked there only.</li>
@@ -339,8 +360,9 @@ another FMU instance of method delta; a step whose outputs would not be finite i
 longer than a day of simulated time (86400 s) is refused the same way, before any work.</li>
 <li>The step in which the linear model's wave first reaches the roof, or a wall's surface the bottom, returns
 fmi2Warning and logs it (once; the model runs on): from there on its outputs are not the liquid's.</li>
-<li>Outputs at a communication point are those of the state reached with the input of the step just taken:
-the impulsive force reflects a_x of that step, not a value set afterwards.</li>
+<li>The elevations and the loads depend directly on <code>a_x</code> (the impulsive pressure, the surface's slope
+at the walls) and declare it: set <code>a_x</code> at a communication point and they follow it there, the state
+unchanged. The convective force and the diagnostics follow the state alone.</li>
 </ul>
 "#;
 
@@ -459,15 +481,15 @@ impl FmuModel for TankFmu {
         Ok(TankFmu { model, start_time: experiment.start_time, snapshots, auto, told_beyond_linear: false })
     }
 
-    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(&mut self, inputs: Inputs<'_>, t: f64, t_end: f64) -> Result<(), StepFailure> {
         let (a, slope) = inputs.ramp(vr::A_X).map_err(|e| StepFailure { last_good_time: t, message: e.0 })?;
         let start = self.start_time;
         // Model time τ is FMU time τ + start: the ramp is a_x(t) + a_x'(t)·(τ + start − t).
         self.model
-            .advance(t + h - start, &|tau| a + slope * (tau + start - t))
+            .advance(t_end - start, &|tau| a + slope * (tau + start - t))
             .map_err(|e| StepFailure { last_good_time: e.time + start, message: e.to_string() })?;
         match &mut self.snapshots {
-            Some(s) => s.take(&self.model).map_err(|message| StepFailure { last_good_time: t + h, message }),
+            Some(s) => s.take(&self.model).map_err(|message| StepFailure { last_good_time: t_end, message }),
             None => Ok(()),
         }
     }
@@ -476,6 +498,12 @@ impl FmuModel for TankFmu {
         let mut o = self.model.outputs();
         o.eta_probes.resize(MAX_PROBES, 0.0);
         o.values()
+    }
+
+    fn feed_through(&mut self, inputs: Inputs<'_>) -> Result<(), ModelError> {
+        let a = inputs.ramp(vr::A_X)?.0;
+        let now = self.model.time();
+        self.model.advance(now, &|_| a).map_err(|e| ModelError(format!("a_x = {a}: {e}")))
     }
 
     fn setup_note(&self) -> Option<SetupNote> {
@@ -543,41 +571,53 @@ mod tests {
         assert_eq!(scene.probes, vec![0.6, 2.5]);
     }
 
-    /// The scene validation's fixed ranges are declared; FMI 2.0 bounds are inclusive, so the
-    /// validation takes an included end and refuses an excluded one, which is declared at its value.
+    /// The scene validation's fixed ranges are declared; FMI 2.0 bounds are inclusive, so an
+    /// excluded end is declared as the nearest value inside it, which the validation accepts.
     #[test]
     fn parameters_declare_the_validation_ranges() {
-        let (t, v) = start_values();
+        let (t, _) = start_values();
         let kind = |name: &str| t.variables().iter().find(|var| var.name == name).unwrap().kind.clone();
         let real = |unit, min, max| Kind::Real { unit, min, max };
+        let (above_0, below_1) = (Some(5e-324), Some(0.9999999999999999));
         assert_eq!(kind("sph.nx"), Kind::Integer { min: Some(4), max: Some(4000) });
         assert_eq!(kind("linear.modes"), Kind::Integer { min: Some(1), max: Some(500) });
-        assert_eq!(kind("tank.length"), real("m", Some(0.0), None));
+        assert_eq!(kind("tank.length"), real("m", above_0, None));
         assert_eq!(kind("fluid.viscosity"), real("Pa.s", Some(0.0), Some(1e4)));
         assert_eq!(kind("fluid.density"), real("kg/m3", Some(1.0), Some(25_000.0)));
         assert_eq!(kind("gravity"), real("m/s2", Some(0.01), Some(1000.0)));
-        assert_eq!(kind("sph.dt"), real("s", Some(0.0), Some(0.01)));
+        assert_eq!(kind("sph.dt"), real("s", above_0, Some(0.01)));
         assert_eq!(kind("sph.cfl"), real("1", Some(0.0), Some(2.0)));
-        assert_eq!(kind("linear.damping_ratio"), real("1", Some(0.0), Some(1.0)));
-        assert_eq!(kind("auto.tolerance"), real("1", Some(0.0), Some(1.0)));
+        assert_eq!(kind("linear.damping_ratio"), real("1", Some(0.0), below_1));
+        assert_eq!(kind("auto.tolerance"), real("1", above_0, below_1));
         assert_eq!(kind("probes[3]"), real("m", Some(0.0), None));
-        assert_eq!(kind("vtk.interval"), real("s", Some(0.0), None));
+        assert_eq!(kind("vtk.interval"), real("s", above_0, None));
         let xml = model_description_xml(&TankFmu::info()).unwrap();
         assert!(xml.contains(r#"<Integer min="4" max="4000" start="60"/>"#), "{xml}");
-        assert!(xml.contains(r#"<Real unit="s" min="0.0" max="0.01" start="0.000125"/>"#), "{xml}");
+        assert!(xml.contains(r#"<Real unit="s" min="5e-324" max="0.01" start="0.000125"/>"#), "{xml}");
+    }
 
-        let valid = |name: &str, x: f64, method: Method| {
-            let mut v = v.clone();
-            set(&t, &mut v, name, Value::Real(x));
-            set(&t, &mut v, "method", Value::Integer(item(&method)));
-            TankFmu::scene(Values { table: &t, slots: &v }).unwrap().validate().is_ok()
-        };
-        assert!(valid("sph.dt", 0.01, Method::Seed) && !valid("sph.dt", 0.0, Method::Seed));
-        assert!(valid("sph.cfl", 2.0, Method::Seed) && valid("sph.cfl", 0.0, Method::Seed));
-        assert!(valid("fluid.viscosity", 0.0, Method::Seed) && !valid("tank.length", 0.0, Method::Seed));
-        assert!(valid("linear.damping_ratio", 0.0, Method::Linear));
-        assert!(!valid("linear.damping_ratio", 1.0, Method::Linear));
-        assert!(!valid("auto.tolerance", 0.0, Method::Auto) && !valid("auto.tolerance", 1.0, Method::Auto));
+    /// Every declared bound of every Real parameter passes the validation of that parameter,
+    /// whatever the method (a scene may still refuse it for another field's sake: fill_height <
+    /// tank.height). They did not: min = 0 was declared for tank.length, sph.dt, auto.tolerance, …,
+    /// which the validation refuses, and max = 1 for linear.damping_ratio. (Integer ranges include
+    /// their ends; how many rows sph.nx gives in the fill depth depends on the geometry.)
+    #[test]
+    fn every_declared_bound_is_accepted_by_its_validation() {
+        let (t, start) = start_values();
+        for (i, v) in t.variables().iter().enumerate() {
+            let Kind::Real { min, max, .. } = v.kind else { continue };
+            for (bound, method) in
+                min.into_iter().chain(max).flat_map(|b| Method::value_variants().iter().map(move |m| (b, m)))
+            {
+                let mut values = start.clone();
+                values[i] = Value::Real(bound);
+                set(&t, &mut values, "method", Value::Integer(item(method)));
+                let scene = TankFmu::scene(Values { table: &t, slots: &values }).unwrap();
+                if let Err(e) = scene.validate() {
+                    assert_ne!(e.field, v.name, "{} = {bound:?} ({}): {e}", v.name, method.name());
+                }
+            }
+        }
     }
 
     /// The start values leave the time step to the method: seed at the paper's fixed Δt, delta
@@ -628,6 +668,64 @@ mod tests {
         assert!((impulsive(&fmu) / at_start - 1.0).abs() < 1e-6, "{} against {at_start}", impulsive(&fmu));
     }
 
+    /// Direct feedthrough, declared exactly: under each method, setting a_x after a few steps (the
+    /// linear surface near the roof, the SPH liquid on it, the nonlinear model at its last good state)
+    /// changes only outputs declared to depend on it, and each declared one changes under some
+    /// method. (No output declared a dependency, while the impulsive force is −m_imp a_x.)
+    #[test]
+    fn outputs_that_follow_a_x_are_declared_and_follow_it() {
+        let (t, mut v) = start_values();
+        for (name, value) in [("probe_count", Value::Integer(4)), ("sph.nx", Value::Integer(20))] {
+            set(&t, &mut v, name, value);
+        }
+        set(&t, &mut v, "tank.height", Value::Real(2.3));
+        set(&t, &mut v, "a_x", Value::Real(6.0));
+        let names: Vec<String> = Outputs::channels(MAX_PROBES).into_iter().map(|c| c.name).collect();
+        let declared: Vec<&str> =
+            t.variables().iter().filter(|var| var.depends_on == [vr::A_X]).map(|var| var.name.as_str()).collect();
+        let mut followed = std::collections::BTreeSet::new();
+        for method in [Method::Linear, Method::Nonlinear, Method::Seed, Method::Delta] {
+            let mut v = v.clone();
+            set(&t, &mut v, "method", Value::Integer(item(&method)));
+            let mut fmu = TankFmu::initialize(Values { table: &t, slots: &v }, Experiment::default()).unwrap();
+            let derivatives = Default::default();
+            for k in 0..60 {
+                let inputs = Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives };
+                if fmu.do_step(inputs, k as f64 / 100.0, (k + 1) as f64 / 100.0).is_err() {
+                    break;
+                }
+            }
+            let (before, mut stepped) = (fmu.outputs(), fmu.clone());
+            set(&t, &mut v, "a_x", Value::Real(-3.0));
+            fmu.feed_through(Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives }).unwrap();
+            let changed: Vec<&str> = names
+                .iter()
+                .zip(before.iter().zip(fmu.outputs()))
+                .filter(|(_, (a, b))| **a != *b)
+                .map(|(n, _)| n.as_str())
+                .collect();
+            assert!(
+                changed.iter().all(|n| declared.contains(n)),
+                "{}: {changed:?} against {declared:?}",
+                method.name()
+            );
+            followed.extend(changed);
+            // The state is not stepped: the next step is the one taken without the call.
+            let inputs = Inputs { values: Values { table: &t, slots: &v }, derivatives: &derivatives };
+            let (now, next) = (fmu.model.time(), fmu.model.time() + 0.01);
+            if fmu.do_step(inputs, now, next).is_ok() {
+                stepped.do_step(inputs, now, next).unwrap();
+                let bits = |o: Vec<f64>| o.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(fmu.outputs()), bits(stepped.outputs()), "{}", method.name());
+            }
+        }
+        assert_eq!(followed.into_iter().collect::<Vec<_>>(), {
+            let mut d = declared.clone();
+            d.sort();
+            d
+        });
+    }
+
     /// Particle snapshots: one at the start and one per interval, into the folder; refused for the
     /// linear model.
     #[test]
@@ -644,7 +742,7 @@ mod tests {
         let derivatives = Default::default();
         let inputs = Inputs { values: Values { table: &table, slots: &v }, derivatives: &derivatives };
         for k in 0..5 {
-            fmu.do_step(inputs, k as f64 * 0.01, 0.01).unwrap();
+            fmu.do_step(inputs, k as f64 * 0.01, (k + 1) as f64 * 0.01).unwrap();
         }
         // t = 0, 0.02, 0.04.
         assert_eq!(fmu.snapshots.as_ref().unwrap().series.len(), 3);

@@ -3,9 +3,10 @@
 mod common;
 
 use common::*;
+use slosh::clock::snap;
 use slosh::fmi::tank::{MAX_PROBES, vr};
 use slosh::scene::Method;
-use slosh::{Model, Scene, TankModel};
+use slosh::{Model, Outputs, Scene, TankModel};
 
 const H: f64 = 0.01;
 
@@ -46,7 +47,8 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 /// Held input, then ramped input (with derivatives): every output bitwise the library's, stepped with
-/// the same input semantics.
+/// the same input semantics on the FMU's clock (the master here adds H up, off the nanosecond grid
+/// by rounding from t = 0.3 on).
 #[test]
 fn outputs_are_the_library_results_bitwise() {
     let lib = load();
@@ -62,13 +64,13 @@ fn outputs_are_the_library_results_bitwise() {
             assert_eq!(fmu.set_input_derivative(vr::A_X, slope), OK, "{:?}", fmu.log());
         }
         assert_eq!(fmu.do_step(t, H), OK, "{:?}", fmu.log());
-        let t0 = t;
-        model.advance(t0 + H, &|tau| a + slope * (tau - t0)).unwrap();
+        let t0 = snap(t);
+        model.advance(snap(t + H), &|tau| a + slope * (tau - t0)).unwrap();
         t += H;
         assert_eq!(bits(&fmu.outputs()), bits(&library_outputs(&model)), "step {k}");
     }
     let (s, last) = fmu.real_status(2);
-    assert_eq!((s, last), (OK, t), "fmi2LastSuccessfulTime");
+    assert_eq!((s, last), (OK, snap(t)), "fmi2LastSuccessfulTime");
 }
 
 #[test]
@@ -133,7 +135,7 @@ fn instances_in_threads_keep_their_own_results() {
                     let (t, a) = (k as f64 * H, excitation(k as f64 * H));
                     assert_eq!(fmu.set_real(&[vr::A_X], &[a]), OK);
                     assert_eq!(fmu.do_step(t, H), OK);
-                    model.advance(t + H, &|_| a).unwrap();
+                    model.advance(snap(t + H), &|_| a).unwrap();
                     assert_eq!(bits(&fmu.outputs()), bits(&library_outputs(&model)), "fill {fill}, step {k}");
                 }
             })
@@ -323,4 +325,30 @@ fn a_linear_step_with_a_collapsed_sub_step_is_a_discard_not_a_hang() {
     assert_eq!(status, DISCARD, "{:?}", fmu.log());
     let message = fmu.last_message();
     assert!(message.contains("last good state at t = 0 s") && message.contains("time step collapsed"), "{message}");
+}
+
+/// Direct feedthrough through the C interface: a_x set at a communication point reaches the outputs
+/// read there — the impulsive force is −m_imp a_x of the value set — and the next step is the one a
+/// master that never read them gets. (The outputs kept the input of the step before: the force of
+/// a_x = 1 after a_x = 2 was set.)
+#[test]
+fn outputs_read_after_an_input_is_set_follow_it() {
+    let lib = load();
+    let (reader, other) = (start(&lib, 1.5), start(&lib, 1.5));
+    let impulsive = Outputs::channels(MAX_PROBES).iter().position(|c| c.name == "force_impulsive").unwrap();
+    let convective = Outputs::channels(MAX_PROBES).iter().position(|c| c.name == "force_convective").unwrap();
+    for fmu in [&reader, &other] {
+        assert_eq!(fmu.set_real(&[vr::A_X], &[1.0]), OK);
+        assert_eq!(fmu.do_step(0.0, H), OK);
+    }
+    let at_one = reader.outputs();
+    assert_eq!(reader.set_real(&[vr::A_X], &[2.0]), OK);
+    let at_two = reader.outputs();
+    assert_eq!(at_two[impulsive], 2.0 * at_one[impulsive], "−m_imp a_x, of the a_x just set");
+    assert_eq!(at_two[convective], at_one[convective], "the state is not stepped");
+    assert_eq!(other.set_real(&[vr::A_X], &[2.0]), OK);
+    for fmu in [&reader, &other] {
+        assert_eq!(fmu.do_step(H, H), OK);
+    }
+    assert_eq!(bits(&reader.outputs()), bits(&other.outputs()));
 }
