@@ -213,13 +213,33 @@ fn scale_multiplies_the_input() {
     let dir = workdir("scale");
     let out = slosh(&dir, &["run", "--method", "linear", "--harmonic", "2:1", "--duration", "0.1", "--scale", "-0.5"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(out.stderr.is_empty(), "no progress bar when stderr is not a terminal: {}", stderr(&out));
     let summary = String::from_utf8_lossy(&out.stdout);
     assert!(summary.contains("11 rows") && summary.contains("out/harmonic2_1Hz_x-0.5_H2_linear.csv"), "{summary}");
     let (_, rows) = read_csv(&dir.join("out/harmonic2_1Hz_x-0.5_H2_linear.csv"));
     for row in &rows {
         assert_eq!(*row.last().unwrap(), -0.5 * (2.0 * (std::f64::consts::TAU * row[0]).sin()));
     }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// With stderr not a terminal (a log, CI) a run reports its progress in lines, one per tenth of the
+/// run: simulated time, speed and ETA; --quiet silences them. (A long run printed nothing until it ended.)
+#[test]
+fn progress_off_a_terminal_is_a_line_every_tenth() {
+    let dir = workdir("progress");
+    let args = ["run", "--method", "linear", "--harmonic", "0.5:0.8", "--duration", "10"];
+    let out = slosh(&dir, &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = stderr(&out);
+    let lines: Vec<&str> = said.lines().collect();
+    assert_eq!(lines.len(), 9, "{said}");
+    for (k, line) in lines.iter().enumerate() {
+        let start = format!("t = {}.00 / 10.00 s ({}0 %), ", k + 1, k + 1);
+        assert!(line.starts_with(&start) && line.contains("× real time, ETA "), "{line}");
+    }
+    assert!(String::from_utf8_lossy(&out.stdout).contains("1001 rows"), "the summary follows on stdout");
+    let quiet = slosh(&dir, &[&args[..], &["--quiet"]].concat());
+    assert!(quiet.status.success() && quiet.stderr.is_empty(), "{}", stderr(&quiet));
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -113,6 +113,24 @@ fn an_interrupted_and_damaged_sweep_resumes_to_the_same_summary() {
     }
 }
 
+/// Off a terminal a sweep reports its progress in lines of cases done (here one per case: each is a
+/// quarter of the sweep), and none with --quiet.
+#[test]
+fn a_sweep_reports_its_progress_in_lines() {
+    let dir = workdir("progress");
+    let file = sweep_file(&dir, "");
+    let out = slosh(&["sweep", file.to_str().unwrap(), "--jobs", "1"]);
+    let said = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = said.lines().collect();
+    assert_eq!(lines.len(), 3, "{said}");
+    for (k, line) in lines.iter().enumerate() {
+        assert!(line.starts_with(&format!("{} / 4 cases ({} %), ETA ", k + 1, 25 * (k + 1))), "{line}");
+    }
+    let quiet = slosh(&["sweep", file.to_str().unwrap(), "--quiet"]);
+    assert!(quiet.stderr.is_empty(), "{}", String::from_utf8_lossy(&quiet.stderr));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 #[test]
 fn a_missing_or_corrupt_record_fails_only_its_own_cases() {
     let dir = workdir("records");

@@ -111,7 +111,7 @@ pub struct RunArgs {
     /// Worker threads of the simulation [default: one per core]
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    /// No progress bar and no summary
+    /// No progress (a bar on a terminal, a line every 10 % or 30 s elsewhere) and no summary
     #[arg(long, short)]
     quiet: bool,
 }

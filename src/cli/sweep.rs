@@ -1,10 +1,10 @@
 //! `slosh sweep`: a case matrix from a sweep file, run on all cores, resumable, with a summary CSV.
 
 use super::Failure;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slosh::Error;
+use slosh::output::progress::Progress;
 use slosh::sweep::{self, Options, Outcome, Plan, spec::SweepSpec};
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -25,7 +25,7 @@ pub struct SweepArgs {
     /// Print the cases as JSON lines (key, files, record, scale, duration, scene) and run nothing
     #[arg(long)]
     list: bool,
-    /// No progress bar and no closing line (failed cases are still reported, on stderr)
+    /// No progress (a bar on a terminal, a line every 10 % or 30 s elsewhere) and no closing line; failed cases are still reported
     #[arg(long, short)]
     quiet: bool,
 }
@@ -51,25 +51,12 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         let stem = args.file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         spec.output.join(format!("{stem}_summary.csv"))
     });
-    let target = if !args.quiet && std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let bar = ProgressBar::with_draw_target(Some(plan.cases.len() as u64), target);
-    bar.set_style(
-        ProgressStyle::with_template("[{elapsed_precise}] {bar:36.cyan/blue} {pos}/{len} cases  ETA {eta}  {msg}")
-            .expect("the template is valid")
-            .progress_chars("=> "),
-    );
+    let progress = Progress::cases(plan.cases.len(), !args.quiet);
     let start = Instant::now();
     let options = Options { jobs: args.jobs, max_cases: args.max_cases };
-    let results = sweep::run(&plan, options, &|r| {
-        bar.set_message(r.case.key.clone());
-        bar.inc(1);
-    })
-    .map_err(|e| Error::Invalid(e.to_string()))?;
-    bar.finish_and_clear();
+    let results =
+        sweep::run(&plan, options, &|r| progress.case_done(&r.case.key)).map_err(|e| Error::Invalid(e.to_string()))?;
+    progress.finish();
     // Even with --quiet: a script that silences the progress must still learn which cases failed
     // and why. Before the summary is written, so that a summary that cannot be written loses none.
     for r in &results {

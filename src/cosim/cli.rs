@@ -37,7 +37,7 @@ pub struct CosimArgs {
     /// Also plot the recorded variables as SVG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// No progress bar.
+    /// No progress (a bar on a terminal, a line every 10 % or 30 s elsewhere).
     #[arg(long)]
     pub quiet: bool,
 }

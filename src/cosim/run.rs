@@ -1,6 +1,6 @@
 //! Running a checked [`System`]: instantiate and initialise every FMU, step them with the chosen
 //! algorithm on the grid start, start + h, …, stop, and record the outputs (CSV with units, optional
-//! SVG plot, progress bar). When an FMU fails or the coupling diverges, the rows up to the last good
+//! SVG plot, progress). When an FMU fails or the coupling diverges, the rows up to the last good
 //! communication point are still written and the error says where they are.
 
 use super::algorithm::{Coupling, StepError};
@@ -68,7 +68,7 @@ impl CosimError {
 /// Options of a run that do not belong in the system file.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// Draw a progress bar on a terminal.
+    /// Report the progress on stderr ([`crate::output::progress`]).
     pub progress: bool,
     /// Override the system file's results and plot paths.
     pub results: Option<PathBuf>,

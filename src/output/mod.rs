@@ -1,6 +1,7 @@
-//! Where results go: CSV tables, SVG plots, VTK particle snapshots for ParaView, and the
-//! progress bar of long runs. Every file is written whole ([`atomic`]): its name holds the old file or
-//! the new one, never a part. Shared by `slosh run`, the co-simulation master and sweeps.
+//! Where results go: CSV tables, SVG plots, VTK particle snapshots for ParaView, and the progress
+//! of long runs (a bar on a terminal, lines elsewhere). Every file is written whole ([`atomic`]):
+//! its name holds the old file or the new one, never a part. Shared by `slosh run`, the
+//! co-simulation master and sweeps.
 
 pub mod atomic;
 pub mod csv;
