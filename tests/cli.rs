@@ -151,6 +151,10 @@ fn harmonic_linear_run_writes_the_table_and_the_plot() {
     let svg = std::fs::read_to_string(dir.join("plot/run.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches("<clipPath").count(), 4, "input, elevations, horizontal forces, roof");
+    assert!(svg.contains(">harmonic 0.5 m/s² at 0.8 Hz × 1 · fill H = 2 m · linear</text>"), "the title says what ran");
+    for axis in [">time [s]</text>", ">a_x [m/s²]</text>", ">η [m]</text>", ">F_x [N]</text>", ">F_y [N]</text>"] {
+        assert!(svg.contains(axis), "axis label {axis}");
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -51,7 +51,7 @@ pub fn chart(report: &Report, path: &Path) -> Result<(), crate::output::WriteErr
         })
         .collect();
     let x_label = "CPU time of the run [s] (1 thread; below 20 ms: wall time) · line: Pareto front";
-    plot_with(x_label, &panels, Axes { x: Scale::Log, y: Scale::Log }, path)
+    plot_with("", x_label, &panels, Axes { x: Scale::Log, y: Scale::Log }, path)
 }
 
 /// `linear`, or the method and time-step policy, e.g. `delta cfl=1`: one marker series each.

@@ -7,7 +7,7 @@ use slosh::bounds::number;
 use slosh::excitation::Excitation;
 use slosh::model::{Model, Outputs};
 use slosh::output::csv::{Naming, ResultsWriter, print_summary, tank_channels};
-use slosh::output::plot::{self, Panel, Series};
+use slosh::output::plot::{self, Axes, Panel, Series};
 use slosh::output::progress::{Progress, real_time_factor};
 use slosh::output::vtk::VtkSeries;
 use slosh::records::{self, Units};
@@ -327,6 +327,22 @@ fn run_name(args: &RunArgs, excitation: &Excitation, scene: &Scene) -> String {
     slosh::output::file_name::cleaned(&name)
 }
 
+/// The plot's title, what ran: `KOBE_SHI000 × 0.5 · fill H = 2 m · delta, nx = 60`; a harmonic
+/// excitation `harmonic 0.5 m/s² at 0.8 Hz × 1`, a free decay `free decay from 0.05 m`.
+fn title(args: &RunArgs, excitation: &Excitation, scene: &Scene) -> String {
+    let what = match (excitation, args.harmonic, args.free_decay) {
+        (Excitation::Record(r), ..) => format!("{} × {}", r.name, args.scale),
+        (_, Some(h), _) => format!("harmonic {} m/s² at {} Hz × {}", h.amplitude, h.frequency, args.scale),
+        (_, _, Some(a)) => format!("free decay from {a} m"),
+        _ => "no excitation".into(),
+    };
+    let method = match scene.method.is_sph() {
+        true => format!("{}, nx = {}", scene.method.name(), scene.sph.nx),
+        false => scene.method.name().into(),
+    };
+    format!("{what} · fill H = {} m · {method}", scene.fill_height)
+}
+
 /// The default record, looked up in the source tree the binary was built from, then in the
 /// current directory.
 fn default_record() -> Result<PathBuf, Error> {
@@ -388,7 +404,8 @@ fn simulate(args: &RunArgs, plan: &Plan) -> Result<(), Failure> {
     };
     let say = |line: String| print_summary(&csv_path, &line);
     if let Some(path) = &args.plot {
-        plot::plot("time [s]", &panels(&history, scene), path)?;
+        let title = title(args, &plan.excitation, scene);
+        plot::plot_with(&title, "time [s]", &panels(&history, scene), Axes::default(), path)?;
     }
     if !args.quiet {
         let (what, taken) = match (&stop, naming) {

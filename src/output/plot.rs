@@ -68,6 +68,8 @@ pub struct Panel {
 
 const WIDTH: f64 = 960.0;
 const PANEL_HEIGHT: f64 = 210.0;
+/// Space at the top for the figure's title, when it has one.
+const TITLE_HEIGHT: f64 = 30.0;
 /// Space above each panel for its title (and its legend, when that fits beside the title).
 const PANEL_GAP: f64 = 34.0;
 /// Height of each legend row that does not fit on the title line [px].
@@ -81,23 +83,26 @@ const FONT: &str = "font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\"";
 const COLOURS: [&str; 10] =
     ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"];
 
-/// Writes the panels as an SVG file at `path` (its directory is created if missing).
+/// Writes the panels on linear axes, without a title, as an SVG file at `path` (its directory is
+/// created if missing).
 pub fn plot(x_label: &str, panels: &[Panel], path: &Path) -> Result<(), WriteError> {
-    plot_with(x_label, panels, Axes::default(), path)
+    plot_with("", x_label, panels, Axes::default(), path)
 }
 
-/// Writes the panels with the given axis scales as an SVG file at `path`.
-pub fn plot_with(x_label: &str, panels: &[Panel], axes: Axes, path: &Path) -> Result<(), WriteError> {
-    write_file(path, render_with(x_label, panels, axes).as_bytes())
+/// Writes the panels under `title` (none if empty) with the given axis scales as an SVG file at `path`.
+pub fn plot_with(title: &str, x_label: &str, panels: &[Panel], axes: Axes, path: &Path) -> Result<(), WriteError> {
+    write_file(path, render_with(title, x_label, panels, axes).as_bytes())
 }
 
-/// The SVG text of the panels on linear axes, stacked top to bottom, with `x_label` under the last one.
+/// The SVG text of the panels on linear axes, without a title, stacked top to bottom, with
+/// `x_label` under the last one.
 pub fn render(x_label: &str, panels: &[Panel]) -> String {
-    render_with(x_label, panels, Axes::default())
+    render_with("", x_label, panels, Axes::default())
 }
 
-/// The SVG text of the panels on the given axis scales.
-pub fn render_with(x_label: &str, panels: &[Panel], axes: Axes) -> String {
+/// The SVG text of the panels under `title` (the figure's, above every panel's; none if empty) on
+/// the given axis scales.
+pub fn render_with(title: &str, x_label: &str, panels: &[Panel], axes: Axes) -> String {
     // Everything below works in page-ready coordinates: log10 of the data on a log axis.
     let panels: Vec<Panel> = panels
         .iter()
@@ -116,7 +121,9 @@ pub fn render_with(x_label: &str, panels: &[Panel], axes: Axes) -> String {
     let panels = &panels[..];
     let plot_width = WIDTH - MARGIN_LEFT - MARGIN_RIGHT;
     let legends: Vec<Legend> = panels.iter().map(|p| Legend::new(p, plot_width)).collect();
-    let height = panels.len() as f64 * (PANEL_HEIGHT + PANEL_GAP)
+    let title_height = if title.is_empty() { 0.0 } else { TITLE_HEIGHT };
+    let height = title_height
+        + panels.len() as f64 * (PANEL_HEIGHT + PANEL_GAP)
         + legends.iter().map(Legend::height).sum::<f64>()
         + MARGIN_BOTTOM;
     let mut svg = String::new();
@@ -128,7 +135,16 @@ pub fn render_with(x_label: &str, panels: &[Panel], axes: Axes) -> String {
     let _ = writeln!(svg, "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>");
     let all_points = panels.iter().flat_map(|p| &p.series).flat_map(|s| &s.points);
     let (x_axis, x_ticks) = axes.x.axis(data_range(all_points.map(|&(x, _)| x)), false);
-    let mut top = 0.0;
+    if !title.is_empty() {
+        let _ = writeln!(
+            svg,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"16\" font-weight=\"bold\">{}</text>",
+            0.5 * WIDTH,
+            TITLE_HEIGHT - 8.0,
+            escape(title)
+        );
+    }
+    let mut top = title_height;
     for (i, (panel, legend)) in panels.iter().zip(&legends).enumerate() {
         top += PANEL_GAP + legend.height();
         let y_points = panel.series.iter().flat_map(|s| &s.points).map(|&(_, y)| y);
@@ -673,6 +689,28 @@ mod tests {
         assert_eq!(frame_tops[1] - frame_tops[0], PANEL_HEIGHT + PANEL_GAP + LEGEND_ROW * rows.len() as f64);
     }
 
+    /// A figure's title sits above every panel, escaped, and moves the panels down by its height.
+    #[test]
+    fn a_title_heads_the_figure() {
+        let panels = [Panel { title: "panel".into(), y_label: "y".into(), series: vec![sine("a", 1.0)] }];
+        let plain = render("t", &panels);
+        let titled = render_with("KOBE × 1 · fill H = 2 m · <delta>", "t", &panels, Axes::default());
+        assert_well_formed_xml(&titled);
+        let line = titled.lines().find(|l| l.contains(">KOBE × 1 · fill H = 2 m · &lt;delta&gt;</text>")).unwrap();
+        let y = |line: &str, key: &str| -> f64 {
+            line.split(key).nth(1).unwrap().split('"').next().unwrap().parse().unwrap()
+        };
+        let frame = |svg: &str| {
+            y(svg.lines().find(|l| l.starts_with("<rect") && l.contains("fill=\"none\"")).unwrap(), " y=\"")
+        };
+        assert!(y(line, " y=\"") < TITLE_HEIGHT);
+        assert_eq!(frame(&titled) - frame(&plain), TITLE_HEIGHT);
+        assert_eq!(
+            y(titled.lines().next().unwrap(), " height=\"") - y(plain.lines().next().unwrap(), " height=\""),
+            TITLE_HEIGHT
+        );
+    }
+
     #[test]
     fn non_finite_values_break_the_line() {
         let mut s = sine("gap", 1.0);
@@ -708,7 +746,7 @@ mod tests {
         let tags = ["a", "b", "zero", "c"].map(String::from).to_vec();
         let s = Series::markers("runs", points, tags);
         let panel = Panel { title: "p".into(), y_label: "error".into(), series: vec![s] };
-        let svg = render_with("cost [s]", &[panel], Axes { x: Scale::Log, y: Scale::Log });
+        let svg = render_with("", "cost [s]", &[panel], Axes { x: Scale::Log, y: Scale::Log });
         assert_well_formed_xml(&svg);
         // Three markers (the zero is not on a log axis) plus the legend's; no line.
         assert_eq!(svg.matches("<circle").count(), 4);
