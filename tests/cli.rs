@@ -73,17 +73,23 @@ fn malformed_values_are_explained() {
     assert!(e.contains("cannot be used with '--units"), "{e}");
 }
 
-/// The speed benchmark refuses a method without particles before running anything (linear ran the
-/// whole benchmark first; auto was told to call slosh::auto::resolve).
+/// The speed benchmark takes an SPH scheme only, and its --help lists only those (it listed every
+/// method, then refused all but two).
 #[test]
 fn the_speed_benchmark_needs_an_sph_scheme() {
-    for method in ["linear", "auto"] {
+    for method in ["linear", "nonlinear", "auto"] {
         let e = bad_input("bench", &["bench", "--method", method, "--duration", "0.05", "--json", "out/b.json"]);
-        assert!(
-            e.contains(&format!("method {method}: the speed benchmark times an SPH scheme (seed or delta)")),
-            "{e}"
-        );
+        assert!(e.contains(&format!("invalid value '{method}' for '--method")), "{e}");
+        assert!(e.contains("[possible values: seed, delta]"), "{e}");
     }
+    let dir = workdir("bench-help");
+    let help = String::from_utf8_lossy(&slosh(&dir, &["bench", "--help"]).stdout).into_owned();
+    // The values listed under --method, up to its default.
+    let method = help.lines().skip_while(|l| !l.contains("--method")).take_while(|l| !l.contains("[default:"));
+    let listed: Vec<&str> =
+        method.filter_map(|l| l.trim().strip_prefix("- ")).map(|l| l.split(':').next().unwrap()).collect();
+    assert_eq!(listed, ["seed", "delta"], "{help}");
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 /// A record of one sample lasts 0 s: the error says so, rather than naming a `--duration 0` that was

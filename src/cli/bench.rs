@@ -21,17 +21,17 @@ pub struct BenchArgs {
 enum BenchCommand {
     /// Time the SPH solver: steps/s, pair interactions/s per core, real-time factor, 1 vs 2 threads (default)
     Speed(SpeedArgs),
-    /// Error against known answers and CPU time, for every method, resolution and Δt policy
+    /// Error against known answers and CPU time, for every method, resolution and Δt policy (about 3 CPU hours; --replot redraws from the CSV)
     Accuracy(AccuracyArgs),
-    /// Stability map of the SPH schemes over CFL number × resolution, a long run and a violent case
+    /// Stability map of the SPH schemes over CFL number × resolution, a long run and a violent case (minutes)
     Stability(StabilityArgs),
 }
 
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 struct SpeedArgs {
-    /// SPH method to time
-    #[arg(long, default_value = "seed")]
+    /// SPH scheme to time
+    #[arg(long, default_value = "seed", value_parser = sph_method())]
     method: Method,
     /// SPH particles along the tank length
     #[arg(long, default_value_t = 60)]
@@ -92,6 +92,14 @@ struct StabilityArgs {
     /// Where to write the map (SVG)
     #[arg(long, default_value = "out/stability.svg")]
     svg: PathBuf,
+}
+
+/// The methods the speed benchmark times, the SPH schemes, with their help texts.
+fn sph_method() -> impl clap::builder::TypedValueParser<Value = Method> {
+    use clap::{ValueEnum, builder::TypedValueParser};
+    let schemes = Method::value_variants().iter().filter(|m| m.is_sph()).filter_map(|m| m.to_possible_value());
+    clap::builder::PossibleValuesParser::new(schemes)
+        .map(|name| Method::from_str(&name, false).expect("a possible value names a method"))
 }
 
 pub fn bench(args: &BenchArgs) -> Result<(), Failure> {
