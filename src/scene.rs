@@ -93,8 +93,7 @@ impl Method {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum TimeStepPolicy {
-    /// The method's own (default): seed the paper's, fixed; delta adaptive — each scheme as it was
-    /// measured to run best (a delta run at the paper's Δt takes some 27× the steps it needs).
+    /// The method's own (default): seed fixed at the paper's Δt, delta adaptive at its working CFL.
     Auto,
     /// A constant Δt = `sph.dt` (the paper: 1.25·10⁻⁴ s).
     Fixed,

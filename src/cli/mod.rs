@@ -20,7 +20,7 @@ use std::process::ExitCode;
 #[command(
     name = "slosh",
     version,
-    about = "Seismic sloshing of liquid in rectangular tanks (SPH and linear modal models)"
+    about = "Seismic sloshing of liquid in rectangular tanks: linear, nonlinear potential-flow and SPH models"
 )]
 struct Cli {
     #[command(subcommand)]

@@ -45,7 +45,7 @@ fn parse_harmonic(text: &str) -> Result<Harmonic, String> {
 // Negative numbers are values, so that their range check names the option (`--fill -1`).
 #[command(group = clap::ArgGroup::new("excitation").args(["record", "harmonic", "free_decay"]), allow_negative_numbers = true)]
 pub struct RunArgs {
-    /// Scene file, TOML or JSON; the flags below override its values [default: the paper's tank, 3 m × 3 m, H = 2 m, method seed]
+    /// Scene file, TOML or JSON (examples/scene.toml shows its sections); the options below override its values [default: the paper's tank, 3 m × 3 m, H = 2 m]
     #[arg(long, value_name = "FILE")]
     scene: Option<PathBuf>,
     /// Ground-motion record, PEER .AT2 or CSV (time, acceleration) [default: records/KOBE_SHI000.csv]
@@ -63,7 +63,7 @@ pub struct RunArgs {
     /// Multiplies the base acceleration (record, harmonic) by FACTOR
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
     scale: f64,
-    /// Model of the liquid
+    /// Model of the liquid [default: the scene's method]
     #[arg(long)]
     method: Option<Method>,
     /// Relative error allowed to method auto's choice [default: the scene's auto.tolerance, 0.2]

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
 pub struct SweepArgs {
-    /// Sweep file (TOML): records × fills × methods × resolutions; see `slosh::sweep::spec`
+    /// Sweep file (TOML): records × fills × methods × resolutions; examples/small_sweep.toml shows every key
     #[arg(value_name = "SWEEP.toml")]
     file: PathBuf,
     /// Summary table [default: <output>/<sweep file stem>_summary.csv]
