@@ -1,6 +1,5 @@
 //! The dam break's surge front at one resolution against the experiments, as read and with each
-//! experiment's clock shifted by the delay that fits it best (README, *The dam break's known
-//! answer*):
+//! experiment's clock shifted by the delay that fits it best (docs/accuracy.md, *The dam break*):
 //!
 //!     cargo run --release --example dam_break -- [nx, default 360] [CFL, default 1.5]
 //!

@@ -83,7 +83,7 @@ impl Method {
     /// step, `auto`'s choices): half its measured blow-up limit or less (docs/stability.svg) —
     /// seed 0.3 (stable to 0.5, fails at 0.8), delta 1.5 (symplectic Euler, stable to 2 at every
     /// h/Δx, fails at 3; at h = 2Δx the record, decay and harmonic errors at 1.5 are those at 1
-    /// within about a point, README).
+    /// within about a point, docs/accuracy.md).
     pub fn working_cfl(self) -> f64 {
         if self == Method::Delta { 1.5 } else { 0.3 }
     }
@@ -227,7 +227,7 @@ pub struct DeltaSettings {
     /// nx = 60 and CFL 1 its record error is half of 1.5's in η and under half in F_x (22 / 12 %
     /// against 44 / 26 %) and its period error 0.38 % against 0.95 % (H = 2 m, docs/accuracy.csv);
     /// a step costs ≈ 1.8× (the pairs grow as h²) and is 4/3 as long, 1.19× the instructions per
-    /// simulated second at the same CFL (README, *Accuracy*).
+    /// simulated second at the same CFL (docs/accuracy.md, *Why delta's defaults*).
     pub smoothing_ratio: f64,
     /// Density-diffusion coefficient δ of the δ-SPH term (Molteni & Colagrossi 2009), usually 0.1.
     pub diffusion: f64,
@@ -238,8 +238,8 @@ pub struct DeltaSettings {
     /// Whether the density diffusion acts at the free surface too. `false` (default) fades it out
     /// where the kernel is truncated (by the kernel sum Σ Vⱼ Wᵢⱼ, 1 in the bulk: full weight from
     /// 0.95, none below 0.8): measured at nx = 30 and 60, it stops the detected level's rise at rest,
-    /// halves the numerical damping and cuts the record's η error at nx = 60 by a fifth (README,
-    /// *Accuracy*). `false` needs the symplectic integrator (its momentum pass sums the kernel); the
+    /// halves the numerical damping and cuts the record's η error at nx = 60 by a fifth
+    /// (docs/design-notes.md). `false` needs the symplectic integrator (its momentum pass sums the kernel); the
     /// midpoint integrator takes `true`.
     pub surface_diffusion: bool,
 }

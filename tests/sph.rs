@@ -61,8 +61,8 @@ fn hydrostatic_rest() {
 
 /// Free sloshing of the first mode (H = 2 m, a = 5 cm): the period of the antisymmetric part of the
 /// wall elevations, (η_left − η_right)/2, converges towards linear theory, 1.990 s. Our resolution
-/// study (adaptive Δt, CFL 0.3, 6 s): nx = 20 → +2.3 %, 30 → +0.9 %, 40 → +0.3 % (README has
-/// nx = 60); the bound at nx = 30 is 1.5 %.
+/// study (adaptive Δt, CFL 0.3, 6 s): nx = 20 → +2.3 %, 30 → +0.9 %, 40 → +0.3 % (docs/accuracy.md
+/// has nx = 60); the bound at nx = 30 is 1.5 %.
 #[test]
 fn free_sloshing_period_converges_to_linear_theory() {
     let exact = slosh::linear::LinearModel::periods(&Scene { method: Method::Linear, ..Scene::default() })[0];

@@ -19,7 +19,7 @@
 //! and against both experiments' points together (the second figure). The experiments lag the ideal
 //! model (the gate is not lifted at once, the plate has friction; the model's walls are free-slip):
 //! the converged front runs 13–20 % ahead of Martin & Moyce and up to 23 % ahead of Koshizuka &
-//! Oka's experiment (README, *Accuracy*). The MPS data end at Z = 4, before the far wall of their
+//! Oka's experiment (docs/accuracy.md, *The dam break*). The MPS data end at Z = 4, before the far wall of their
 //! tank; until the front meets a wall the problem does not depend on the tank's length.
 
 use super::{Case, Config, Measurement, simulate};

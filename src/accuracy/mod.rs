@@ -227,11 +227,11 @@ impl Plan {
     /// only to CFL 0.5); delta (symplectic Euler) at h = 1.5Δx, nx = 30 and 60, CFL 0.3 and 1, and
     /// 1.5 at 60; delta with the midpoint integrator at nx = 60, CFL 1; delta at its default
     /// h = 2Δx, nx = 30 and 60, CFL 1 and its working 1.5; at 2.5Δx, nx = 30 and 60, CFL 1 (the
-    /// period error falls with h/Δx: README, *Accuracy*). The whole KOBE record is run against
+    /// period error falls with h/Δx: docs/accuracy.md, *Why delta's defaults*). The whole KOBE record is run against
     /// delta at its defaults at nx = 240 (h = 2Δx, CFL 1.5), so that its nx = 30, 60 and 120 runs
     /// show its convergence; delta at nx = 120, h = 1.5Δx (CFL 1) is run beside them, to show that
     /// 1.5Δx approaches it only slowly. (The reference was nx = 120 at h = 2.5Δx, CFL 1, until a
-    /// check at nx = 240 put it 16.4 % off in η: README, *The record case's reference*.) About 3
+    /// check at nx = 240 put it 16.4 % off in η: docs/accuracy.md, *The record case's reference*.) About 3
     /// CPU hours (AMD EPYC, two benchmark processes side by side; the record case alone 1.8 hours,
     /// its reference ≈ 64 minutes). Seed at nx = 60 with the paper's Δt is run by the paper's study
     /// (`examples/paper_study.toml`). The dam break runs to nx = 240, where delta's front has

@@ -2,7 +2,7 @@
 //! and the net horizontal force histories against a reference run, the best scheme (delta) at the
 //! finest affordable resolution: nx = 240 at its defaults (h = 2Δx, CFL 1.5) in the full plan,
 //! whose nx = 30, 60 and 120 runs show how far it is from converged (F_x at first order, η_left
-//! more slowly: README, *The record case's reference*; nx = 120 at h = 2.5Δx, the reference before,
+//! more slowly: docs/accuracy.md, *The record case's reference*; nx = 120 at h = 2.5Δx, the reference before,
 //! is 16.4 % / 7.6 % from it in η_left / F_x). The whole record is run, from rest (the quick plan
 //! runs a window of it, from rest at its start). Figures: the normalised RMS error
 //! √(Σ(x − x_ref)²/Σx_ref²) of each history, and the relative error of its peak,

@@ -165,7 +165,7 @@ fn in_fluid_order<'a>(nb: &'a Neighbourhood, rates: &'a [Rate]) -> impl Iterator
 /// The density diffusion's weight at a particle of kernel sum Σ Vⱼ Wᵢⱼ (`delta.surface_diffusion
 /// = false`): 1 from 0.95 (the bulk, 1 in a full kernel), fading linearly to 0 at 0.8 (the top
 /// rows, ≈ 0.5 on the surface). Measured with the fade over 0.7–0.9 instead: the same figures within
-/// a tenth of a point (README, *Accuracy*).
+/// a tenth of a point.
 pub fn surface_weight(kernel_sum: f64) -> f64 {
     const NONE: f64 = 0.8;
     const FULL: f64 = 0.95;
