@@ -27,7 +27,7 @@ fn run(mut model: Model, t_end: f64, dt_out: f64, a_x: impl Fn(f64) -> f64 + Syn
 fn particles(model: &Model) -> slosh::sph::ParticleView<'_> {
     match model {
         Model::Sph(m) => m.particles(),
-        Model::Linear(_) => unreachable!("an SPH model"),
+        Model::Linear(_) | Model::Nonlinear(_) => unreachable!("an SPH model"),
     }
 }
 
