@@ -224,10 +224,13 @@ fn an_invalid_scene_fails_initialisation_naming_the_field() {
     let fmu = Instance::new(&lib);
     assert_eq!(fmu.setup(0.0), OK);
     assert_eq!(fmu.call0("fmi2EnterInitializationMode"), OK);
-    assert_eq!(fmu.set_integer(&[vr::METHOD], &[5]), ERROR);
+    assert_eq!(fmu.set_integer(&[vr::METHOD], &[6]), ERROR);
     assert!(
+        fmu.last_message().contains(
+            "method = 6: 6 is not an item of Method (1 = linear, 2 = nonlinear, 3 = seed, 4 = delta, 5 = auto)"
+        ),
+        "{}",
         fmu.last_message()
-            .contains("method = 5: 5 is not an item of Method (1 = linear, 2 = seed, 3 = delta, 4 = auto)")
     );
     assert_eq!(fmu.call0("fmi2Reset"), OK);
     assert_eq!(fmu.call0("fmi2EnterInitializationMode"), OK);
