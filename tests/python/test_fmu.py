@@ -28,7 +28,7 @@ from fmpy.validation import validate_fmu, validate_model_description
 G = 9.81
 ROOT = Path(__file__).resolve().parents[2]
 # Items of the FMU's enumerations (test_enumeration_items_are_the_declared_ones checks them).
-LINEAR, SEED = 1, 2  # Method
+LINEAR, SEED = 1, 3  # Method
 ADAPTIVE = 3  # TimeStepPolicy
 
 # A linear-method scene, as scene-file fields and as FMU start values.
@@ -158,7 +158,7 @@ def test_a_reference_of_another_type_names_the_variable(slave):
         slave,
         lambda: fmu.setString([vr["method"]], ["linear"]),
         "no String variable has value reference 8: it is method, an Enumeration "
-        "(1 = linear, 2 = seed, 3 = delta, 4 = auto), set with fmi2SetInteger",
+        "(1 = linear, 2 = nonlinear, 3 = seed, 4 = delta, 5 = auto), set with fmi2SetInteger",
     )
     fmu.reset()
     expect_error(
