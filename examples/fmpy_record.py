@@ -1,6 +1,6 @@
 """Simulate the tank FMU under a ground-motion record with fmpy, and plot the response.
 
-    python examples/fmpy_record.py [FMU] [--record records/KOBE_SHI000.csv] [--method linear|seed|delta|auto]
+    python examples/fmpy_record.py [FMU] [--record records/KOBE_SHI000.csv] [--method linear|nonlinear|seed|delta|auto]
                                    [--fill 2.0] [--stop 20] [--csv out.csv]
 
 The plot goes next to --csv, or to out/fmpy_record.png.
@@ -20,11 +20,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 
 ROOT = Path(__file__).resolve().parents[1]
 STANDARD_GRAVITY = 9.80665
-METHODS = {"linear": 1, "seed": 2, "delta": 3, "auto": 4}  # items of the FMU's Method enumeration
+
+
+def method_items(fmu):
+    """The items of the FMU's Method enumeration, name → number, as its modelDescription.xml declares them."""
+    md = read_model_description(fmu)
+    return {i.name: int(i.value) for t in md.typeDefinitions if t.name == "Method" for i in t.items}
 
 
 def read_record(path):
@@ -39,7 +44,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("fmu", nargs="?", default=str(ROOT / "fmu" / "slosh_tank.fmu"))
     p.add_argument("--record", default=str(ROOT / "records" / "KOBE_SHI000.csv"))
-    p.add_argument("--method", choices=METHODS, default="linear")
+    p.add_argument("--method", default="linear", help="one of the FMU's methods (linear, nonlinear, seed, delta, auto)")
     p.add_argument("--fill", type=float, default=2.0, help="fill height [m] (tank 3 m x 3 m)")
     p.add_argument("--stop", type=float, default=20.0, help="end time [s] (at most the record's length)")
     p.add_argument("--csv", help="write the results to this CSV file")
@@ -47,6 +52,9 @@ def main():
 
     if not Path(args.fmu).exists():
         sys.exit(f"{args.fmu} not found: build it with `cargo run --release -- fmu`")
+    methods = method_items(args.fmu)
+    if args.method not in methods:
+        sys.exit(f"--method {args.method}: the FMU's methods are {', '.join(methods)}")
     t, a = read_record(args.record)
     dt = t[1] - t[0]
     stop = min(args.stop, t[-1])
@@ -57,7 +65,7 @@ def main():
         stop_time=stop,
         output_interval=dt,
         input=signals,
-        start_values={"fill_height": args.fill, "method": METHODS[args.method]},
+        start_values={"fill_height": args.fill, "method": methods[args.method]},
         output=outputs,
     )
     print(f"{len(result)} points to t = {result['time'][-1]:.2f} s ({args.method}, fill {args.fill} m)")
