@@ -336,9 +336,10 @@ fn title(args: &RunArgs, excitation: &Excitation, scene: &Scene) -> String {
         (_, _, Some(a)) => format!("free decay from {a} m"),
         _ => "no excitation".into(),
     };
-    let method = match scene.method.is_sph() {
-        true => format!("{}, nx = {}", scene.method.name(), scene.sph.nx),
-        false => scene.method.name().into(),
+    let method = if scene.method.is_sph() {
+        format!("{}, nx = {}", scene.method.name(), scene.sph.nx)
+    } else {
+        scene.method.name().into()
     };
     format!("{what} · fill H = {} m · {method}", scene.fill_height)
 }
