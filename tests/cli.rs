@@ -73,17 +73,23 @@ fn malformed_values_are_explained() {
     assert!(e.contains("cannot be used with '--units"), "{e}");
 }
 
-/// The speed benchmark refuses a method without particles before running anything (linear ran the
-/// whole benchmark first; auto was told to call slosh::auto::resolve).
+/// The speed benchmark takes an SPH scheme only, and its --help lists only those (it listed every
+/// method, then refused all but two).
 #[test]
 fn the_speed_benchmark_needs_an_sph_scheme() {
-    for method in ["linear", "auto"] {
+    for method in ["linear", "nonlinear", "auto"] {
         let e = bad_input("bench", &["bench", "--method", method, "--duration", "0.05", "--json", "out/b.json"]);
-        assert!(
-            e.contains(&format!("method {method}: the speed benchmark times an SPH scheme (seed or delta)")),
-            "{e}"
-        );
+        assert!(e.contains(&format!("invalid value '{method}' for '--method")), "{e}");
+        assert!(e.contains("[possible values: seed, delta]"), "{e}");
     }
+    let dir = workdir("bench-help");
+    let help = String::from_utf8_lossy(&slosh(&dir, &["bench", "--help"]).stdout).into_owned();
+    // The values listed under --method, up to its default.
+    let method = help.lines().skip_while(|l| !l.contains("--method")).take_while(|l| !l.contains("[default:"));
+    let listed: Vec<&str> =
+        method.filter_map(|l| l.trim().strip_prefix("- ")).map(|l| l.split(':').next().unwrap()).collect();
+    assert_eq!(listed, ["seed", "delta"], "{help}");
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 /// A record of one sample lasts 0 s: the error says so, rather than naming a `--duration 0` that was
@@ -151,6 +157,10 @@ fn harmonic_linear_run_writes_the_table_and_the_plot() {
     let svg = std::fs::read_to_string(dir.join("plot/run.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches("<clipPath").count(), 4, "input, elevations, horizontal forces, roof");
+    assert!(svg.contains(">harmonic 0.5 m/s² at 0.8 Hz × 1 · fill H = 2 m · linear</text>"), "the title says what ran");
+    for axis in [">time [s]</text>", ">a_x [m/s²]</text>", ">η [m]</text>", ">F_x [N]</text>", ">F_y [N]</text>"] {
+        assert!(svg.contains(axis), "axis label {axis}");
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -214,13 +224,33 @@ fn scale_multiplies_the_input() {
     let dir = workdir("scale");
     let out = slosh(&dir, &["run", "--method", "linear", "--harmonic", "2:1", "--duration", "0.1", "--scale", "-0.5"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(out.stderr.is_empty(), "no progress bar when stderr is not a terminal: {}", stderr(&out));
     let summary = String::from_utf8_lossy(&out.stdout);
     assert!(summary.contains("11 rows") && summary.contains("out/harmonic2_1Hz_x-0.5_H2_linear.csv"), "{summary}");
     let (_, rows) = read_csv(&dir.join("out/harmonic2_1Hz_x-0.5_H2_linear.csv"));
     for row in &rows {
         assert_eq!(*row.last().unwrap(), -0.5 * (2.0 * (std::f64::consts::TAU * row[0]).sin()));
     }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// With stderr not a terminal (a log, CI) a run reports its progress in lines, one per tenth of the
+/// run: simulated time, speed and ETA; --quiet silences them. (A long run printed nothing until it ended.)
+#[test]
+fn progress_off_a_terminal_is_a_line_every_tenth() {
+    let dir = workdir("progress");
+    let args = ["run", "--method", "linear", "--harmonic", "0.5:0.8", "--duration", "10"];
+    let out = slosh(&dir, &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = stderr(&out);
+    let lines: Vec<&str> = said.lines().collect();
+    assert_eq!(lines.len(), 9, "{said}");
+    for (k, line) in lines.iter().enumerate() {
+        let start = format!("t = {}.00 / 10.00 s ({}0 %), ", k + 1, k + 1);
+        assert!(line.starts_with(&start) && line.contains("× real time, ETA "), "{line}");
+    }
+    assert!(String::from_utf8_lossy(&out.stdout).contains("1001 rows"), "the summary follows on stdout");
+    let quiet = slosh(&dir, &[&args[..], &["--quiet"]].concat());
+    assert!(quiet.status.success() && quiet.stderr.is_empty(), "{}", stderr(&quiet));
     std::fs::remove_dir_all(dir).unwrap();
 }
 

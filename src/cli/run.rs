@@ -7,7 +7,7 @@ use slosh::bounds::number;
 use slosh::excitation::Excitation;
 use slosh::model::{Model, Outputs};
 use slosh::output::csv::{Header, Naming, ResultsWriter, print_summary, tank_channels};
-use slosh::output::plot::{self, Panel, Series};
+use slosh::output::plot::{self, Axes, Panel, Series};
 use slosh::output::progress::{Progress, real_time_factor};
 use slosh::output::vtk::VtkSeries;
 use slosh::records::{self, Units};
@@ -45,7 +45,7 @@ fn parse_harmonic(text: &str) -> Result<Harmonic, String> {
 // Negative numbers are values, so that their range check names the option (`--fill -1`).
 #[command(group = clap::ArgGroup::new("excitation").args(["record", "harmonic", "free_decay"]), allow_negative_numbers = true)]
 pub struct RunArgs {
-    /// Scene file, TOML or JSON; the flags below override its values [default: the paper's tank, 3 m × 3 m, H = 2 m, method seed]
+    /// Scene file, TOML or JSON (examples/scene.toml shows its sections); the options below override its values [default: the paper's tank, 3 m × 3 m, H = 2 m]
     #[arg(long, value_name = "FILE")]
     scene: Option<PathBuf>,
     /// Ground-motion record, PEER .AT2 or CSV (time, acceleration) [default: records/KOBE_SHI000.csv]
@@ -63,7 +63,7 @@ pub struct RunArgs {
     /// Multiplies the base acceleration (record, harmonic) by FACTOR
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
     scale: f64,
-    /// Model of the liquid
+    /// Model of the liquid [default: the scene's method]
     #[arg(long)]
     method: Option<Method>,
     /// Relative error allowed to method auto's choice [default: the scene's auto.tolerance, 0.2]
@@ -111,7 +111,7 @@ pub struct RunArgs {
     /// Worker threads of the simulation [default: one per core]
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    /// No progress bar and no summary
+    /// No progress (a bar on a terminal, a line every 10 % or 30 s elsewhere) and no summary
     #[arg(long, short)]
     quiet: bool,
 }
@@ -332,6 +332,23 @@ fn run_name(args: &RunArgs, excitation: &Excitation, scene: &Scene) -> String {
     slosh::output::file_name::cleaned(&name)
 }
 
+/// The plot's title, what ran: `KOBE_SHI000 × 0.5 · fill H = 2 m · delta, nx = 60`; a harmonic
+/// excitation `harmonic 0.5 m/s² at 0.8 Hz × 1`, a free decay `free decay from 0.05 m`.
+fn title(args: &RunArgs, excitation: &Excitation, scene: &Scene) -> String {
+    let what = match (excitation, args.harmonic, args.free_decay) {
+        (Excitation::Record(r), ..) => format!("{} × {}", r.name, args.scale),
+        (_, Some(h), _) => format!("harmonic {} m/s² at {} Hz × {}", h.amplitude, h.frequency, args.scale),
+        (_, _, Some(a)) => format!("free decay from {a} m"),
+        _ => "no excitation".into(),
+    };
+    let method = if scene.method.is_sph() {
+        format!("{}, nx = {}", scene.method.name(), scene.sph.nx)
+    } else {
+        scene.method.name().into()
+    };
+    format!("{what} · fill H = {} m · {method}", scene.fill_height)
+}
+
 /// The default record, looked up in the source tree the binary was built from, then in the
 /// current directory.
 fn default_record() -> Result<PathBuf, Error> {
@@ -393,7 +410,8 @@ fn simulate(args: &RunArgs, plan: &Plan) -> Result<(), Failure> {
     };
     let say = |line: String| print_summary(&csv_path, &line);
     if let Some(path) = &args.plot {
-        plot::plot("time [s]", &panels(&history, scene), path)?;
+        let title = title(args, &plan.excitation, scene);
+        plot::plot_with(&title, "time [s]", &panels(&history, scene), Axes::default(), path)?;
     }
     if !args.quiet {
         let (what, taken) = match (&stop, naming) {

@@ -46,7 +46,7 @@ pub struct CosimArgs {
     /// the system file's `output.header`, else names.
     #[arg(long, value_enum)]
     pub header: Option<Header>,
-    /// No progress bar.
+    /// No progress (a bar on a terminal, a line every 10 % or 30 s elsewhere).
     #[arg(long)]
     pub quiet: bool,
 }

@@ -230,7 +230,9 @@ fn an_invalid_scene_fails_initialisation_naming_the_field() {
     assert!(
         fmu.last_message().contains(
             "method = 6: 6 is not an item of Method (1 = linear, 2 = seed, 3 = delta, 4 = auto, 5 = nonlinear)"
-        )
+        ),
+        "{}",
+        fmu.last_message()
     );
     assert_eq!(fmu.call0("fmi2Reset"), OK);
     assert_eq!(fmu.call0("fmi2EnterInitializationMode"), OK);
