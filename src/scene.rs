@@ -342,6 +342,8 @@ pub struct Scene {
     pub probes: Vec<f64>,
     /// Number of uniformly spaced pressure points on each wall used for forces.
     pub wall_points: usize,
+    /// Model of the liquid; `auto` by default: the cheapest model whose measured error is within
+    /// `auto.tolerance` (`seed`, the paper's scheme, only when named).
     pub method: Method,
     pub sph: SphSettings,
     pub seed: SeedSettings,
@@ -360,7 +362,7 @@ impl Default for Scene {
             gravity: 9.81,
             probes: Vec::new(),
             wall_points: 120,
-            method: Method::Seed,
+            method: Method::Auto,
             sph: SphSettings::default(),
             seed: SeedSettings::default(),
             delta: DeltaSettings::default(),
@@ -538,39 +540,44 @@ impl Scene {
                     "must be between 0 and 0.5 (in units of h)",
                 )
             }
+            // Auto may choose any model but seed: each one's settings must be valid.
             Method::Auto => {
                 self.validate_linear()?;
+                self.validate_nonlinear()?;
+                self.validate_delta()?;
                 within("auto.tolerance", self.auto.tolerance, limits::AUTO_TOLERANCE, "")?;
                 within("auto.expected_amplitude", self.auto.expected_amplitude, limits::AUTO_EXPECTED_AMPLITUDE, " [m]")
             }
-            Method::Delta => {
-                self.validate_sph()?;
-                let d = &self.delta;
-                check(
-                    "delta.smoothing_ratio",
-                    d.smoothing_ratio,
-                    (1.0..=3.0).contains(&d.smoothing_ratio),
-                    "must be between 1 and 3",
-                )?;
-                check("delta.diffusion", d.diffusion, (0.0..=1.0).contains(&d.diffusion), "must be between 0 and 1")?;
-                check(
-                    "delta.artificial_viscosity",
-                    d.artificial_viscosity,
-                    (0.0..=1.0).contains(&d.artificial_viscosity),
-                    "must be between 0 and 1",
-                )?;
-                if !d.surface_diffusion && d.integrator == Integrator::Midpoint {
-                    return Err(SceneError {
-                        field: "delta.surface_diffusion".into(),
-                        value: "false".into(),
-                        allowed:
-                            "needs delta.integrator = \"symplectic-euler\"; with the midpoint integrator (it has no kernel sum) set delta.surface_diffusion = true"
-                                .into(),
-                    });
-                }
-                Ok(())
-            }
+            Method::Delta => self.validate_delta(),
         }
+    }
+
+    fn validate_delta(&self) -> Result<(), SceneError> {
+        self.validate_sph()?;
+        let d = &self.delta;
+        check(
+            "delta.smoothing_ratio",
+            d.smoothing_ratio,
+            (1.0..=3.0).contains(&d.smoothing_ratio),
+            "must be between 1 and 3",
+        )?;
+        check("delta.diffusion", d.diffusion, (0.0..=1.0).contains(&d.diffusion), "must be between 0 and 1")?;
+        check(
+            "delta.artificial_viscosity",
+            d.artificial_viscosity,
+            (0.0..=1.0).contains(&d.artificial_viscosity),
+            "must be between 0 and 1",
+        )?;
+        if !d.surface_diffusion && d.integrator == Integrator::Midpoint {
+            return Err(SceneError {
+                field: "delta.surface_diffusion".into(),
+                value: "false".into(),
+                allowed:
+                    "needs delta.integrator = \"symplectic-euler\"; with the midpoint integrator (it has no kernel sum) set delta.surface_diffusion = true"
+                        .into(),
+            });
+        }
+        Ok(())
     }
 
     fn validate_linear(&self) -> Result<(), SceneError> {

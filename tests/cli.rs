@@ -325,7 +325,21 @@ fn thread_count_does_not_change_the_results() {
 fn solver_failure_exits_2_and_keeps_the_results() {
     let dir = workdir("failure");
     // Δt = 0.01 s is far beyond the acoustic limit of this SPH column: it blows up within 1 s.
-    let args = ["run", "--nx", "12", "--fill", "1", "--dt", "0.01", "--harmonic", "20:2", "--duration", "1"];
+    let args = [
+        "run",
+        "--method",
+        "seed",
+        "--nx",
+        "12",
+        "--fill",
+        "1",
+        "--dt",
+        "0.01",
+        "--harmonic",
+        "20:2",
+        "--duration",
+        "1",
+    ];
     let out = slosh(&dir, &[&args[..], &["--plot", "run.svg", "-q"]].concat());
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let e = stderr(&out);

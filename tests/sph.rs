@@ -7,7 +7,7 @@ use slosh::sph::SphModel;
 use slosh::{Model, Scene, TankModel};
 
 fn seed(nx: usize, fill: f64) -> Scene {
-    let mut s = Scene { fill_height: fill, ..Scene::default() };
+    let mut s = Scene { method: Method::Seed, fill_height: fill, ..Scene::default() };
     s.sph.nx = nx;
     s.sph.time_step = TimeStepPolicy::Adaptive;
     s

@@ -316,7 +316,7 @@ const DOCUMENTATION: &str = r#"
 under the horizontal base acceleration <code>a_x</code>, with the linear modal model (<code>method = linear</code>),
 fully nonlinear potential flow (<code>method = nonlinear</code>: steep waves that neither break nor reach the roof),
 the SPH scheme of Güray &amp; Yazıcı (2015) (<code>method = seed</code>), the δ-SPH scheme (<code>method = delta</code>),
-or whichever of them the expected wave amplitude needs (<code>method = auto</code>).</p>
+or whichever of them the expected wave amplitude needs (<code>method = auto</code>, the start value).</p>
 <h2>Conventions</h2>
 <ul>
 <li>Tank frame: x to the right from the left wall, y up from the bottom. <code>a_x</code> is the absolute
@@ -341,7 +341,9 @@ checked there only.</li>
 <li>Method <code>auto</code> chooses the linear model when its predicted error for waves of
 <code>auto.expected_amplitude</code> is below the tolerance (the one of fmi2SetupExperiment if defined, else
 <code>auto.tolerance</code>), else the delta SPH scheme at the cheapest measured resolution and h/Δx within it,
-and the more accurate of the two when neither reaches the tolerance. Its choice is logged when initialisation mode is
+and the more accurate of the two when neither reaches the tolerance. It does not choose the nonlinear model: whether
+a record stays within potential flow is known only by running it, and an FMU does not know its input ahead (set
+<code>method = nonlinear</code> to run it). Its choice is logged when initialisation mode is
 left (with debug logging on and logAll selected); when the tolerance was out of reach, fmi2ExitInitializationMode
 returns fmi2Warning and logs why, whatever the logging settings (the model runs). The output
 <code>particles</code> is 0 when it chose the linear model.</li>

@@ -11,7 +11,7 @@ use slosh::{Model, Scene, TankModel};
 const H: f64 = 0.02;
 
 fn scene() -> Scene {
-    let mut s = Scene { fill_height: 1.5, ..Scene::default() };
+    let mut s = Scene { method: Method::Seed, fill_height: 1.5, ..Scene::default() };
     s.sph.nx = 20;
     s.sph.time_step = TimeStepPolicy::Adaptive;
     s.sph.cfl = Some(0.1);
