@@ -30,7 +30,9 @@ pub fn fmus() -> &'static Fmus {
 }
 
 fn unpacked<M: slosh::fmi::FmuModel>(package: &str, out: &Path) -> PathBuf {
-    let so = slosh::fmi::package::build_cdylib(package, false).expect("build the FMU binary");
+    let so = slosh::fmi::package::build_cdylib(package, slosh::fmi::package::Build::Debug)
+        .expect("build the FMU binary")
+        .path;
     let info = M::info();
     let root = out.join(info.identifier);
     let binaries = root.join("binaries/linux64");
