@@ -2,10 +2,13 @@
 //!
 //! ```text
 //! slosh cosim system.toml [--out results.csv] [--plot results.svg] [--quiet]
+//! slosh cosim system.ssp [--stop T] [--step H] [--start T0] [--algorithm A] [--input in.csv] [--record NAME=FILE …] [--param element.name=value …] [--out …]
 //! slosh cosim model.fmu --stop T --step H [--start T0] [--input in.csv] [--param name=value …] --out out.csv [--plot p.svg]
 //! … [--header names|units]
 //! ```
 
+use super::ssp::{SspOptions, is_ssp, run_ssp};
+use super::system::Algorithm;
 use super::{CosimError, RunOptions, RunSummary, SingleRun, run_fmu, run_system};
 use crate::output::csv::Header;
 use std::path::PathBuf;
@@ -15,24 +18,34 @@ use std::process::ExitCode;
 #[derive(Clone, Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct CosimArgs {
-    /// A system description (.toml), or an FMU (.fmu or an unpacked FMU folder) to run alone.
+    /// A system description (.toml), an SSP 1.0 system (.ssp package, or a bare .ssd with its FMUs
+    /// beside it), or an FMU (.fmu or an unpacked FMU folder) to run alone.
     pub target: PathBuf,
-    /// One FMU: stop time [s].
+    /// One FMU: stop time [s]. SSP: instead of the DefaultExperiment's stopTime.
     #[arg(long)]
     pub stop: Option<f64>,
-    /// One FMU: communication step [s].
+    /// One FMU: communication step [s]. SSP: default the smallest DefaultExperiment stepSize of its FMUs.
     #[arg(long)]
     pub step: Option<f64>,
-    /// One FMU: start time [s].
-    #[arg(long, default_value_t = 0.0)]
-    pub start: f64,
+    /// One FMU: start time [s] (default 0). SSP: instead of the DefaultExperiment's startTime (default 0).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// SSP: the co-simulation algorithm (default jacobi); a TOML file names its own.
+    #[arg(long, value_enum)]
+    pub algorithm: Option<Algorithm>,
+    /// SSP: a ground-motion record (PEER .AT2, or CSV with its units in the header) driving the
+    /// system's input connector NAME (repeatable).
+    #[arg(long = "record", value_name = "NAME=FILE")]
+    pub records: Vec<String>,
     /// One FMU: CSV of inputs in the FMI cross-check format (a `time` column and one column per input
     /// variable; continuous Real inputs interpolated linearly, a time written twice a jump, other
     /// inputs held from row to row; a unit in brackets in a header, `a_x [m/s2]`, must be the
     /// variable's).
     #[arg(long)]
     pub input: Option<PathBuf>,
-    /// One FMU: a parameter value `name=value` (repeatable).
+    /// One FMU: a parameter value `name=value` (repeatable). SSP: `element.name=value`, over the
+    /// file's parameter bindings. SSP: `--input`'s columns are named after the system's input
+    /// connectors.
     #[arg(long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
     /// Results CSV (a system file's own `output.file` otherwise; required for one FMU).
@@ -56,7 +69,7 @@ fn single_fmu_options(args: &CosimArgs) -> Option<String> {
     let given = [
         ("--stop", args.stop.is_some()),
         ("--step", args.step.is_some()),
-        ("--start", args.start != 0.0),
+        ("--start", args.start.is_some()),
         ("--input", args.input.is_some()),
         ("--param", !args.params.is_empty()),
     ];
@@ -66,6 +79,33 @@ fn single_fmu_options(args: &CosimArgs) -> Option<String> {
 
 fn is_system_file(target: &std::path::Path) -> bool {
     target.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+}
+
+/// The SSP-only options given, as `--algorithm, --record` (None if none).
+fn ssp_options(args: &CosimArgs) -> Option<String> {
+    let given = [("--algorithm", args.algorithm.is_some()), ("--record", !args.records.is_empty())];
+    let names: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+    (!names.is_empty()).then(|| names.join(", "))
+}
+
+/// The SSP run `args` describe, or what is wrong with them.
+fn ssp_run(args: &CosimArgs) -> Result<SspOptions, String> {
+    let mut records = Vec::new();
+    for r in &args.records {
+        let (name, file) = r.split_once('=').ok_or_else(|| {
+            format!("--record {r}: is not of the form NAME=FILE (a system input connector and a record)")
+        })?;
+        records.push((name.trim().to_string(), PathBuf::from(file.trim())));
+    }
+    Ok(SspOptions {
+        start: args.start,
+        stop: args.stop,
+        step: args.step,
+        algorithm: args.algorithm.unwrap_or_default(),
+        input: args.input.clone(),
+        records,
+        parameters: args.params.clone(),
+    })
 }
 
 /// Runs `slosh cosim`; prints what was written, or the error (exit code 1; 130 / 143 when stopped by
@@ -78,7 +118,22 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
     if let Err(e) = crate::interrupt::install() {
         return fail(format!("cannot handle Ctrl-C: {e}"));
     }
-    let result = if is_system_file(&args.target) {
+    let run_options =
+        RunOptions { progress: !args.quiet, results: args.out.clone(), plot: args.plot.clone(), header: args.header };
+    if !is_ssp(&args.target)
+        && let Some(given) = ssp_options(&args)
+    {
+        return fail(format!(
+            "{}: {given} apply to an SSP system (.ssp, .ssd); a system file names its own algorithm and sources",
+            args.target.display()
+        ));
+    }
+    let result = if is_ssp(&args.target) {
+        match ssp_run(&args) {
+            Ok(options) => run_ssp(&args.target, &options, &run_options),
+            Err(message) => return fail(message),
+        }
+    } else if is_system_file(&args.target) {
         if let Some(given) = single_fmu_options(&args) {
             return fail(format!(
                 "{}: {given} apply to running one FMU; a system file sets its own (start, stop, step, \
@@ -86,15 +141,7 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
                 args.target.display()
             ));
         }
-        run_system(
-            &args.target,
-            &RunOptions {
-                progress: !args.quiet,
-                results: args.out.clone(),
-                plot: args.plot.clone(),
-                header: args.header,
-            },
-        )
+        run_system(&args.target, &run_options)
     } else {
         let (Some(stop), Some(step), Some(out)) = (args.stop, args.step, &args.out) else {
             return fail(format!("{}: running one FMU needs --stop, --step and --out", args.target.display()));
@@ -102,7 +149,7 @@ pub fn main_cosim(args: CosimArgs) -> ExitCode {
         run_fmu(
             &SingleRun {
                 fmu: args.target.clone(),
-                start: args.start,
+                start: args.start.unwrap_or(0.0),
                 stop,
                 step,
                 input: args.input.clone(),

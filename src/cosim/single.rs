@@ -30,7 +30,7 @@ pub struct SingleRun {
 
 /// `value` as TOML would type it: boolean, integer, float, else a string; for a String variable the
 /// text as it is (`vtk.folder=2024` is a folder name, not a number).
-fn parameter_value(var: Option<&ScalarVariable>, text: &str) -> toml::Value {
+pub(super) fn parameter_value(var: Option<&ScalarVariable>, text: &str) -> toml::Value {
     if var.is_some_and(|v| v.kind.base() == BaseType::String) {
         return toml::Value::String(text.to_string());
     }

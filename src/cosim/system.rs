@@ -378,7 +378,7 @@ impl StartValue {
 }
 
 /// The variable's type for people: `a Real`, `an Integer`, `an Enumeration (Method)`.
-fn a_type(v: &ScalarVariable) -> String {
+pub(super) fn a_type(v: &ScalarVariable) -> String {
     match &v.kind {
         VariableType::Integer { .. } => "an Integer".into(),
         VariableType::Enumeration { declared_type, .. } => format!("an Enumeration ({declared_type})"),
@@ -434,15 +434,15 @@ fn takes(v: &ScalarVariable, x: f64) -> Result<(), String> {
 }
 
 /// A unit by name, with its definition where the FMU gives one.
-type UnitRef<'a> = (&'a str, Option<&'a Unit>);
+pub(super) type UnitRef<'a> = (&'a str, Option<&'a Unit>);
 
 /// The unit `name` as FMU description `d` defines it.
-fn unit_in<'a>(d: &'a ModelDescription, name: &'a str) -> UnitRef<'a> {
+pub(super) fn unit_in<'a>(d: &'a ModelDescription, name: &'a str) -> UnitRef<'a> {
     (name, d.units.iter().find(|u| u.name == name))
 }
 
 /// The unit of a Real variable of `d`, if it declares one.
-fn unit_of<'a>(d: &'a ModelDescription, v: &'a ScalarVariable) -> Option<UnitRef<'a>> {
+pub(super) fn unit_of<'a>(d: &'a ModelDescription, v: &'a ScalarVariable) -> Option<UnitRef<'a>> {
     match &v.kind {
         VariableType::Real { unit: Some(u), .. } => Some(unit_in(d, u)),
         _ => None,
@@ -451,7 +451,7 @@ fn unit_of<'a>(d: &'a ModelDescription, v: &'a ScalarVariable) -> Option<UnitRef
 
 /// The names of two declared units that differ: neither the same name nor definitions with the same
 /// base-unit exponents, factor and offset. A side without a unit matches anything (it declares none).
-fn unit_conflict<'a>(a: Option<UnitRef<'a>>, b: Option<UnitRef<'a>>) -> Option<(&'a str, &'a str)> {
+pub(super) fn unit_conflict<'a>(a: Option<UnitRef<'a>>, b: Option<UnitRef<'a>>) -> Option<(&'a str, &'a str)> {
     let (Some((na, da)), Some((nb, db))) = (a, b) else { return None };
     let same = na == nb
         || matches!((da, db), (Some(x), Some(y)) if x.exponents == y.exponents && x.factor == y.factor && x.offset == y.offset);
