@@ -41,6 +41,18 @@ def fmu_path(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def support_fmu(tmp_path_factory):
+    """The support FMU, packaged by `slosh fmu` (the tank FMU's fixture is `fmu_path`)."""
+    out = tmp_path_factory.mktemp("support")
+    result = subprocess.run(
+        [CARGO, "run", "-q", "--release", "--", "fmu", "--out", str(out)], cwd=ROOT, capture_output=True, text=True
+    )
+    if result.returncode != 0:
+        raise RuntimeError(f"slosh fmu failed:\n{result.stderr}")
+    return next(p for p in result.stdout.split() if p.endswith("slosh_support.fmu"))
+
+
+@pytest.fixture(scope="session")
 def library_run(tmp_path_factory):
     """library_run(scene, t, a) -> structured array of the library's outputs at every t[k], with
     a[k] held over [t[k], t[k+1]] (the input semantics of simulate_fmu without input derivatives)."""

@@ -51,13 +51,6 @@ def read_results(path):
     return names, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
 
 
-@pytest.fixture(scope="session")
-def support_fmu(tmp_path_factory):
-    out = tmp_path_factory.mktemp("support")
-    paths = cargo("run", "-q", "--release", "--", "fmu", "--out", str(out)).split()
-    return next(p for p in paths if p.endswith("slosh_support.fmu"))
-
-
 def coupled_system(tmp_path, tank, support, stop):
     text = (ROOT / "examples" / "coupled_system.toml").read_text()
     text = text.replace('"../fmu/slosh_support.fmu"', f'"{support}"').replace('"../fmu/slosh_tank.fmu"', f'"{tank}"')
