@@ -365,3 +365,23 @@ fn bad_ssp_files_name_the_element_the_value_and_what_is_allowed() {
         "{e}"
     );
 }
+
+/// examples/coupled_system.ssd (with the test's FMUs) gives examples/coupled_system.toml's results.
+#[test]
+fn the_example_ssd_is_the_example_toml_system() {
+    let dir = scratch("ssp-example");
+    let toml = toml_system(dir.path(), 2.0, Some(&format!("{RECORDED:?}")), None);
+    run_system(&toml, &RunOptions::default()).unwrap();
+    let example = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/coupled_system.ssd"))
+        .unwrap()
+        .replace("../fmu/slosh_support.fmu", &fmus().support.display().to_string())
+        .replace("../fmu/slosh_tank.fmu", &fmus().tank.display().to_string());
+    let ssd = dir.path().join("coupled_system.ssd");
+    std::fs::write(&ssd, example).unwrap();
+    let out = dir.path().join("ssd.csv");
+    run_ssp(&ssd, &ssp_options(Some(2.0)), &quiet(&out)).unwrap();
+    let (a, b) =
+        (std::fs::read_to_string(dir.path().join("toml.csv")).unwrap(), std::fs::read_to_string(&out).unwrap());
+    assert_eq!(a.lines().count(), 202);
+    assert!(a == b, "examples/coupled_system.ssd's results differ from examples/coupled_system.toml's");
+}

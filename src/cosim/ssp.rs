@@ -86,8 +86,7 @@ pub fn load(path: &Path, options: &SspOptions) -> Result<(System, Option<Scratch
         let shown = Shown { root: scratch.path().to_path_buf(), as_seen: shown_path.clone() };
         (Some(scratch), ssd_path, shown)
     } else {
-        let folder = path.parent().unwrap_or(Path::new("")).to_path_buf();
-        (None, path.to_path_buf(), Shown { root: folder.clone(), as_seen: folder.display().to_string() })
+        (None, path.to_path_buf(), Shown { root: PathBuf::new(), as_seen: String::new() })
     };
     let base = ssd_path.parent().unwrap_or(Path::new("")).to_path_buf();
     let ssd_file = shown.name(&ssd_path);
@@ -234,7 +233,8 @@ impl Builder<'_> {
         {
             return refuse("leaves the package: a source inside an .ssp is relative to it, without ..");
         }
-        let path = self.base.join(relative);
+        // Absolute: the shared check would take a relative path as relative to the SSD once more.
+        let path = std::path::absolute(self.base.join(relative)).map_err(|e| Self::err(place, e.to_string()))?;
         if !path.exists() {
             let mut held = files_under(self.base, self.base);
             held.sort();
@@ -459,7 +459,7 @@ impl Builder<'_> {
                     self.map_option(format!("source[{}]", sources.len()), format!("--input column `{column}`"));
                     sources.push(SourceSpec {
                         to: to.clone(),
-                        table: Some(TableSpec { path: input.clone(), column: column.clone() }),
+                        table: Some(TableSpec { path: absolute(input), column: column.clone() }),
                         ..SourceSpec::default()
                     });
                 }
@@ -485,7 +485,7 @@ impl Builder<'_> {
                 self.map_option(format!("source[{}]", sources.len()), option.clone());
                 sources.push(SourceSpec {
                     to: to.clone(),
-                    record: Some(RecordSpec { path: path.clone(), units: None, scale: 1.0 }),
+                    record: Some(RecordSpec { path: absolute(path), units: None, scale: 1.0 }),
                     ..SourceSpec::default()
                 });
             }
@@ -643,7 +643,7 @@ impl Builder<'_> {
             sources,
             output: OutputSpec {
                 variables: explicit.then_some(variables),
-                file: Some(std::path::absolute(&results).unwrap_or(results)),
+                file: Some(absolute(&results)),
                 plot: None,
                 header: None,
             },
@@ -698,6 +698,11 @@ impl Builder<'_> {
         values.insert(variable.to_string(), (value, Some(p.place.clone())));
         Ok(())
     }
+}
+
+/// A path given on the command line (relative to the working folder), as an absolute one.
+fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
 }
 
 /// The SSV type a variable's values are given as.
