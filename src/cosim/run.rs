@@ -235,7 +235,7 @@ pub fn run(system: System, options: &RunOptions) -> Result<RunSummary, CosimErro
         eprintln!(
             "note: an algebraic loop ({}: each output depends directly on the input before it, as the FMUs \
              declare): \"{}\" lags it by a step, which is stable only while the loop's gain stays below 1 \
-             (a tank's impulsive liquid mass below its support's mass); algorithm = \"iterative\" solves it",
+             (a tank's impulsive liquid mass below its support's mass); algorithm = \"iterative\" (--algorithm iterative for an SSP system) solves it",
             algebraic_loop.join(", "),
             algorithm.name()
         );
