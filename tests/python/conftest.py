@@ -26,30 +26,29 @@ def cargo_run(*args):
     return result.stdout
 
 
-@pytest.fixture(scope="session")
-def fmu_path(tmp_path_factory):
-    given = os.environ.get("SLOSH_FMU")
-    if given:
-        return str(Path(given).resolve())
+def packaged(tmp_path_factory, name):
+    """The FMU `name` (slosh_tank.fmu, slosh_support.fmu) as `slosh fmu` packages it, in a scratch folder."""
     out = tmp_path_factory.mktemp("fmu")
     result = subprocess.run(
         [CARGO, "run", "-q", "--release", "--", "fmu", "--out", str(out)], cwd=ROOT, capture_output=True, text=True
     )
     if result.returncode != 0:
         raise RuntimeError(f"slosh fmu failed:\n{result.stderr}")
-    return next(p for p in result.stdout.split() if p.endswith("slosh_tank.fmu"))
+    return next(p for p in result.stdout.split() if p.endswith(name))
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory):
+    given = os.environ.get("SLOSH_FMU")
+    if given:
+        return str(Path(given).resolve())
+    return packaged(tmp_path_factory, "slosh_tank.fmu")
 
 
 @pytest.fixture(scope="session")
 def support_fmu(tmp_path_factory):
     """The support FMU, packaged by `slosh fmu` (the tank FMU's fixture is `fmu_path`)."""
-    out = tmp_path_factory.mktemp("support")
-    result = subprocess.run(
-        [CARGO, "run", "-q", "--release", "--", "fmu", "--out", str(out)], cwd=ROOT, capture_output=True, text=True
-    )
-    if result.returncode != 0:
-        raise RuntimeError(f"slosh fmu failed:\n{result.stderr}")
-    return next(p for p in result.stdout.split() if p.endswith("slosh_support.fmu"))
+    return packaged(tmp_path_factory, "slosh_support.fmu")
 
 
 @pytest.fixture(scope="session")
