@@ -1,17 +1,27 @@
-"""The coupled system of examples/coupled_system.toml, stepped by hand with fmpy (Jacobi, same step).
+"""The coupled system of a system file, stepped by hand with fmpy with the master's algorithms.
 
-    python examples/fmpy_coupled.py [examples/coupled_system.toml] [--csv out/fmpy_coupled.csv]
+    python examples/fmpy_coupled.py [examples/coupled_system.toml] [--algorithm jacobi] [--csv out/fmpy_coupled.csv]
 
 It reads the same system file as the Rust master (`slosh cosim examples/coupled_system.toml`) and
-repeats the master's Jacobi algorithm call for call, so that the two give the same numbers:
+repeats the master's algorithm (src/cosim/algorithm.rs) call for call, so that the two give the same
+numbers:
 
 - initialisation: fmi2SetupExperiment(start, stop), enter initialisation mode, set the parameters, set
   every source-driven input to its value at `start`, exit initialisation mode, read the outputs;
 - each step [t, t + h] (t = start + k h, the last one ending exactly at `stop`): every input driven by a
-  source gets its value at t and, as fmi2SetRealInputDerivatives, the secant slope to its value at t + h
-  (the FMUs declare canInterpolateInputs); every connected input gets the producer's output at t, held
-  (slope 0; an input that is not a Real gets the value alone, a String's too); then every FMU does its
-  step, and the outputs are read (every one but the Strings, unless the file names them).
+  source gets its value at t and, if the FMU declares canInterpolateInputs, as
+  fmi2SetRealInputDerivatives the secant slope to its value at t + h;
+- `jacobi`: every connected input gets the producer's output at t, held (slope 0; an input that is
+  not a Real gets the value alone, a String's too); then every FMU does its step;
+- `gauss-seidel`: the FMUs step one after the other in the order of the connections (a loop torn at
+  its first FMU in file order); a connected input whose producer has already stepped gets the ramp
+  from the value at t to the new one (held at the new one if its FMU cannot interpolate), the others
+  the value at t;
+- `iterative`: every FMU's state is saved (fmi2GetFMUstate), the Gauss-Seidel sweep is taken with a
+  guess of each torn connection's value at t + h, the guesses are updated by Aitken-relaxed
+  fixed-point iteration and the FMUs rolled back (fmi2SetFMUstate) until the guesses agree with the
+  outputs to the file's `[iteration]` tolerance;
+- after each step the outputs are read (every one but the Strings, unless the file names them).
 
 The ground-motion record is read like slosh::records::read reads a CSV (`time_s,accel_g`, values × 9.80665,
 dt = (t_last − t_0)/(n − 1)) and interpolated like slosh::records::Record::at.
@@ -125,13 +135,30 @@ class Node:
                 self.fmu.setString([v.valueReference], [str(value)])
 
 
-def run(system_path, work):
-    """Runs the system file's Jacobi coupling; returns (column names, rows as a numpy array)."""
+def order(names, connections):
+    """The master's Gauss-Seidel order: along the connections; in a loop, the first in file order."""
+    done, result = set(), []
+    while len(result) < len(names):
+        waiting = lambda i: any(to[0] == i and frm[0] != i and frm[0] not in done for frm, to in connections)
+        i = next((n for n in names if n not in done and not waiting(n)), None) or next(n for n in names if n not in done)
+        done.add(i)
+        result.append(i)
+    return result
+
+
+ITERATION = {"tolerance": 1e-10, "absolute_tolerance": 0.0, "max_iterations": 50, "relaxation": 0.5}
+
+
+def run(system_path, work, algorithm=None):
+    """Runs the system file's coupling (its `algorithm`, or the one given); returns (column names, rows
+    as a numpy array). The iterative algorithm's iteration counts are in run.iterations."""
     system_path = Path(system_path)
     base = system_path.parent
     spec = tomllib.loads(system_path.read_text())
     start, stop, h = spec.get("start", 0.0), spec["stop"], spec["step"]
-    assert spec.get("algorithm", "jacobi") == "jacobi", "this script repeats the Jacobi algorithm only"
+    algorithm = algorithm or spec.get("algorithm", "jacobi")
+    assert algorithm in ("jacobi", "gauss-seidel", "iterative"), algorithm
+    settings = {**ITERATION, **spec.get("iteration", {})}
     nodes = {s["name"]: Node(s, base, Path(work)) for s in spec["fmu"]}
     split = lambda dotted: dotted.split(".", 1)
     sources = [(split(s["to"]), signal(s, base)) for s in spec.get("source", [])]
@@ -158,32 +185,102 @@ def run(system_path, work):
         return float(nodes[inst].get(var))
 
     rows = [[start] + [value(*r) for r in recorded]]
+    names = list(nodes)
+    sequence = order(names, connections) if algorithm != "jacobi" else names
+    position = {n: k for k, n in enumerate(sequence)}
+    torn = [position[frm[0]] >= position[to[0]] for frm, to in connections]
+    scale = [0.0] * len(connections)
+    run.iterations = [0, 0]
+
+    def set_inputs(name, t, t_end, start_values, end_values):
+        """Sets the inputs of FMU `name` over [t, t_end]: connection c from start_values[c] to
+        end_values[c] (None: held at the start)."""
+        node = nodes[name]
+        vrs, vals, slopes = [], [], []
+        for (inst, var), u in sources:
+            if inst == name and node.vars[var].type != "Real":
+                node.set(var, u(t))
+            elif inst == name:
+                a, b = u(t), u(t_end)
+                vrs.append(node.vr(var))
+                vals.append(a)
+                slopes.append((b - a) / (t_end - t))
+        for c, ((_, _), (inst, var)) in enumerate(connections):
+            if inst != name:
+                continue
+            y0 = start_values[c]
+            y1 = y0 if end_values is None else end_values[c]
+            if node.vars[var].type != "Real":
+                node.set(var, y1)
+            elif node.interpolate:
+                vrs.append(node.vr(var))
+                vals.append(y0)
+                slopes.append((y1 - y0) / (t_end - t))
+            else:
+                vrs.append(node.vr(var))
+                vals.append(y1)
+                slopes.append(0.0)
+        if vrs:
+            node.fmu.setReal(vrs, vals)
+            if node.interpolate:
+                node.fmu.setRealInputDerivatives(vrs, [1] * len(vrs), slopes)
+
+    def sweep(t, t_end, start_values, guess):
+        """One Gauss-Seidel sweep; returns each connection's new value."""
+        new = list(start_values)
+        for name in sequence:
+            ends = [guess[c] if torn[c] else new[c] for c in range(len(connections))]
+            set_inputs(name, t, t_end, start_values, ends)
+            nodes[name].fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_end - t)
+            for c, ((inst, var), _) in enumerate(connections):
+                if inst == name:
+                    new[c] = nodes[inst].get(var)
+        return new
+
+    def iterate(t, t_end, start_values):
+        states = {name: node.fmu.getFMUstate() for name, node in nodes.items()}
+        real = [nodes[frm[0]].vars[frm[1]].type == "Real" for frm, _ in connections]
+        guess, omega, previous = list(start_values), settings["relaxation"], None
+        cut = [c for c in range(len(connections)) if torn[c]]
+        for iteration in range(1, settings["max_iterations"] + 1):
+            new = sweep(t, t_end, start_values, guess)
+            residual = [new[c] - guess[c] for c in cut]
+            worst = None
+            for j, c in enumerate(cut):
+                scale[c] = max(scale[c], abs(new[c]), abs(guess[c]))
+                excess = abs(residual[j]) - (settings["absolute_tolerance"] + settings["tolerance"] * scale[c])
+                if excess > 0.0 and (worst is None or excess > worst[1]):
+                    worst = (j, excess)
+            if worst is None:
+                run.iterations = [run.iterations[0] + iteration, max(run.iterations[1], iteration)]
+                break
+            if iteration == settings["max_iterations"]:
+                raise RuntimeError(f"the iterative coupling did not converge at t = {t}")
+            if previous is not None:
+                dr = [(j, residual[j] - previous[j]) for j in range(len(cut)) if real[cut[j]]]
+                denominator = sum(d * d for _, d in dr)
+                if denominator > 0.0:
+                    omega = -omega * sum(previous[j] * d for j, d in dr) / denominator
+            for j, c in enumerate(cut):
+                guess[c] += omega * residual[j] if real[c] else residual[j]
+            previous = residual
+            for name, node in nodes.items():
+                node.fmu.setFMUstate(states[name])
+        for name, node in nodes.items():
+            node.fmu.freeFMUstate(states[name])
+
     times = grid(start, stop, h)
     for t, t_end in zip(times[:-1], times[1:]):
         held = [nodes[inst].get(var) for (inst, var), _ in connections]
-        for name, node in nodes.items():
-            vrs, vals, slopes = [], [], []
-            for (inst, var), u in sources:
-                if inst == name and node.vars[var].type != "Real":
-                    node.set(var, u(t))
-                elif inst == name:
-                    a, b = u(t), u(t_end)
-                    vrs.append(node.vr(var))
-                    vals.append(a)
-                    slopes.append((b - a) / (t_end - t))
-            for ((_, _), (inst, var)), y in zip(connections, held):
-                if inst == name and node.vars[var].type != "Real":
-                    node.set(var, y)
-                elif inst == name:
-                    vrs.append(node.vr(var))
-                    vals.append(y)
-                    slopes.append(0.0)
-            if vrs:
-                node.fmu.setReal(vrs, vals)
-                if node.interpolate:
-                    node.fmu.setRealInputDerivatives(vrs, [1] * len(vrs), slopes)
-        for node in nodes.values():
-            node.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_end - t)
+        if algorithm == "jacobi":
+            for name in names:
+                set_inputs(name, t, t_end, held, None)
+            for node in nodes.values():
+                node.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_end - t)
+        elif algorithm == "gauss-seidel":
+            sweep(t, t_end, held, held)
+        else:
+            iterate(t, t_end, held)
         rows.append([t_end] + [value(*r) for r in recorded])
     for node in nodes.values():
         node.fmu.terminate()
@@ -194,10 +291,11 @@ def run(system_path, work):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("system", nargs="?", default=str(ROOT / "examples" / "coupled_system.toml"))
+    p.add_argument("--algorithm", choices=["jacobi", "gauss-seidel", "iterative"], help="default: the file's")
     p.add_argument("--csv", default=str(ROOT / "out" / "fmpy_coupled.csv"))
     args = p.parse_args()
     work = Path(args.csv).parent / "fmpy_coupled_fmus"
-    names, rows = run(args.system, work)
+    names, rows = run(args.system, work, args.algorithm)
     shutil.rmtree(work, ignore_errors=True)
     Path(args.csv).parent.mkdir(parents=True, exist_ok=True)
     with open(args.csv, "w", newline="") as f:
