@@ -149,12 +149,13 @@ def order(names, connections):
 ITERATION = {"tolerance": 1e-10, "absolute_tolerance": 0.0, "max_iterations": 50, "relaxation": 0.5}
 
 
-def run(system_path, work, algorithm=None):
+def run(system_path, work, algorithm=None, spec=None):
     """Runs the system file's coupling (its `algorithm`, or the one given); returns (column names, rows
-    as a numpy array). The iterative algorithm's iteration counts are in run.iterations."""
+    as a numpy array). `spec`, if given, is the system read from a file in the folder of
+    `system_path` (and edited). The iterative algorithm's iteration counts are in run.iterations."""
     system_path = Path(system_path)
     base = system_path.parent
-    spec = tomllib.loads(system_path.read_text())
+    spec = spec if spec is not None else tomllib.loads(system_path.read_text())
     start, stop, h = spec.get("start", 0.0), spec["stop"], spec["step"]
     algorithm = algorithm or spec.get("algorithm", "jacobi")
     assert algorithm in ("jacobi", "gauss-seidel", "iterative"), algorithm
