@@ -293,8 +293,11 @@ class Support:
         self.a_g, self.force, self.moment = state["loads"]
 
     def close(self):
-        self.ops.wipe()
-        shutil.rmtree(self.folder, ignore_errors=True)
+        """Wipes the OpenSees domain and removes the database (again: nothing)."""
+        if self.folder is not None:
+            self.ops.wipe()
+            shutil.rmtree(self.folder, ignore_errors=True)
+            self.folder = None
 
 
 def parameters_from(values: dict) -> SupportParameters:
