@@ -129,7 +129,3 @@ class OpenSeesSupport(Fmi2Slave):
         if self.model is not None:
             self.model.close()
 
-    def __del__(self):
-        # fmi2FreeInstance without fmi2Terminate (a master stopping on an error): OpenSees's domain is
-        # wiped here, not by its static destructors at the process's exit.
-        self.terminate()

@@ -193,7 +193,7 @@ class Support:
         self.loaded = list(self.masses)
         # The liquid's force and moment on the tank load the top, in x and θ.
         ops.pattern("Plain", 2, 1)
-        ops.load(self.top, 1.0, 0.0, 1.0)
+        ops.load(self.top, 1.0, 0.0, 1.0 if p.kind == "shaft" else 0.0)
         self.parameters()
         self.analysis()
         self.time, self.steps = 0.0, 0
@@ -219,16 +219,22 @@ class Support:
             ops.parameter(k + 1, "loadPattern", 1, "loadAtNode", node, 1)
             self.load_parameters[node] = k + 1
         self.fluid_x = len(self.loaded) + 1
-        self.fluid_m = len(self.loaded) + 2
         ops.parameter(self.fluid_x, "loadPattern", 2, "loadAtNode", self.top, 1)
-        ops.parameter(self.fluid_m, "loadPattern", 2, "loadAtNode", self.top, 3)
+        self.fluid_m = self.fluid_x
+        if self.p.kind == "shaft":  # a guided top takes no moment
+            self.fluid_m = len(self.loaded) + 2
+            ops.parameter(self.fluid_m, "loadPattern", 2, "loadAtNode", self.top, 3)
+
+    def parameter_tags(self):
+        return sorted(set(self.load_parameters.values()) | {self.fluid_x, self.fluid_m})
 
     def set_loads(self, a_g, force, moment):
         ops = self.ops
         for node, tag in self.load_parameters.items():
             ops.updateParameter(tag, -self.masses.get(node, 0.0) * a_g)
         ops.updateParameter(self.fluid_x, force)
-        ops.updateParameter(self.fluid_m, moment if self.p.kind == "shaft" else 0.0)
+        if self.p.kind == "shaft":
+            ops.updateParameter(self.fluid_m, moment)
 
     def step(self, h, a_g, force, moment):
         """Advances by h [s] under the loads a_g, F_fluid, M_fluid held over the step (Newmark uses
@@ -271,7 +277,7 @@ class Support:
         if self.tags == 0:
             ops.database("File", os.path.join(self.folder, "state"))
         self.tags += 1
-        for tag in list(self.load_parameters.values()) + [self.fluid_x, self.fluid_m]:
+        for tag in self.parameter_tags():
             ops.remove("parameter", tag)
         ops.save(self.tags)
         self.parameters()
@@ -282,7 +288,7 @@ class Support:
             self.build()
             return
         ops = self.ops
-        for tag in list(self.load_parameters.values()) + [self.fluid_x, self.fluid_m]:
+        for tag in self.parameter_tags():
             ops.remove("parameter", tag)
         ops.restore(state["tag"])
         # The restored domain has new nodes: a new analysis, whose Newmark integrator starts from
@@ -295,6 +301,8 @@ class Support:
     def close(self):
         """Wipes the OpenSees domain and removes the database (again: nothing)."""
         if self.folder is not None:
+            for tag in self.parameter_tags():
+                self.ops.remove("parameter", tag)
             self.ops.wipe()
             shutil.rmtree(self.folder, ignore_errors=True)
             self.folder = None
