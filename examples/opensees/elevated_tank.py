@@ -18,6 +18,7 @@ matplotlib is optional: without it the plot is skipped with a message.
 import argparse
 import copy
 import json
+import shutil
 import sys
 import tomllib
 from pathlib import Path
@@ -151,7 +152,9 @@ def main():
     p.add_argument("--plot", default=str(ROOT / "out" / "elevated_tank.svg"))
     p.add_argument("--json", default=str(ROOT / "out" / "elevated_tank.json"))
     args = p.parse_args()
-    result = run(args.system, args.algorithm, args.stop)
+    work = ROOT / "out" / "elevated_tank_fmus"
+    result = run(args.system, args.algorithm, args.stop, work)
+    shutil.rmtree(work, ignore_errors=True)
     figures = summary(result)
     print_summary(figures)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
