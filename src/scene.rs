@@ -54,13 +54,13 @@ pub enum Method {
     /// δ-SPH: Wendland C2 kernel, density diffusion of the departure from hydrostatic, mirror walls with
     /// hydrostatic ghost pressure and no gap, symplectic time integration.
     Delta,
-    /// Chosen from the expected wave amplitude and a tolerance (see `slosh::auto`): `linear` when
-    /// its predicted error is small enough, else `delta` at a sufficient resolution and h/Δx (the
-    /// more accurate of the two when neither is).
+    /// The cheapest model whose measured error is within the tolerance (see `slosh::auto`): `linear`
+    /// for small waves, else `nonlinear` if it follows the whole excitation (slosh run; the FMU,
+    /// which cannot run its input ahead, skips it), else `delta` at a sufficient resolution.
     Auto,
     /// Fully nonlinear potential flow (a conformal map of the liquid, see `slosh::nonlinear`):
     /// steep waves that neither break nor reach the roof; says so when a scene is beyond it.
-    /// Listed last so that the FMU's enumeration keeps the numbers of the older methods.
+    // Listed last: the FMU's enumeration items are numbered in this order.
     Nonlinear,
 }
 

@@ -63,7 +63,7 @@ pub struct RunArgs {
     /// Multiplies the base acceleration (record, harmonic) by FACTOR
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0)]
     scale: f64,
-    /// Model of the liquid [default: the scene's method]
+    /// Model of the liquid [default: the scene's method, auto]
     #[arg(long)]
     method: Option<Method>,
     /// Relative error allowed to method auto's choice [default: the scene's auto.tolerance, 0.2]
