@@ -21,6 +21,9 @@ pub trait SmoothingKernel: Copy + Send + Sync {
     fn w(&self, r: f64) -> f64;
     /// (dW/dr) / r [1/m⁴], so that ∇ᵢWᵢⱼ = this · (xᵢ − xⱼ). Caller ensures 0 < r < radius.
     fn grad_factor(&self, r: f64) -> f64;
+    /// W(r) for 0 ≤ r ≤ radius, without the test of r: bitwise [`SmoothingKernel::w`] there
+    /// (both kernels' formulas give +0 at the radius itself).
+    fn w_inside(&self, r: f64) -> f64;
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -46,12 +49,12 @@ impl SmoothingKernel for Spiky {
     }
     #[inline]
     fn w(&self, r: f64) -> f64 {
-        if r >= self.h {
-            0.0
-        } else {
-            let q = self.h - r;
-            self.alpha * q * q * q
-        }
+        if r >= self.h { 0.0 } else { self.w_inside(r) }
+    }
+    #[inline]
+    fn w_inside(&self, r: f64) -> f64 {
+        let q = self.h - r;
+        self.alpha * q * q * q
     }
     #[inline]
     fn grad_factor(&self, r: f64) -> f64 {
@@ -87,13 +90,13 @@ impl SmoothingKernel for Wendland {
     }
     #[inline]
     fn w(&self, r: f64) -> f64 {
+        if r / self.h >= 2.0 { 0.0 } else { self.w_inside(r) }
+    }
+    #[inline]
+    fn w_inside(&self, r: f64) -> f64 {
         let q = r / self.h;
-        if q >= 2.0 {
-            0.0
-        } else {
-            let s = 1.0 - 0.5 * q;
-            self.alpha * s * s * s * s * (2.0 * q + 1.0)
-        }
+        let s = 1.0 - 0.5 * q;
+        self.alpha * s * s * s * s * (2.0 * q + 1.0)
     }
     #[inline]
     fn grad_factor(&self, r: f64) -> f64 {
