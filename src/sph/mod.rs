@@ -119,6 +119,9 @@ pub struct SphModel {
     last_ax: f64,
     /// Particles that crossed a wall and were put back, since the start.
     escaped: usize,
+    /// The pair loops' buffers (not state: a clone or a restored model starts with empty ones).
+    #[serde(skip)]
+    work: PairList,
     /// Interacting pairs summed over all rate evaluations, and steps taken (for benchmarks).
     pairs: u64,
     steps: u64,
@@ -159,6 +162,7 @@ impl SphModel {
             last_dt: None,
             last_ax: 0.0,
             escaped: 0,
+            work: PairList::default(),
             pairs: 0,
             steps: 0,
         }
@@ -243,18 +247,19 @@ impl SphModel {
     }
 
     /// The `terms` of the rates of the state `p` at base acceleration `a_x`, the interacting pairs,
-    /// and for [`Terms::Momentum`] the neighbourhood with its pairs.
+    /// and the neighbourhood; for [`Terms::Momentum`] its pairs are kept in `work`.
     fn rates(
         &self,
         team: &Team,
         p: &Particles,
         a_x: f64,
         terms: Terms,
-    ) -> (Vec<f64>, u64, Option<(Neighbourhood, PairList)>) {
+        work: &mut PairList,
+    ) -> (Vec<f64>, u64, Neighbourhood) {
         let pressure = pressures(&self.eos, p);
         let nb = self.neighbourhood(p, &pressure, a_x);
-        let (rates, pairs, list) = rates::rates(team, &nb, p, &self.rate_inputs(a_x), terms);
-        (rates, pairs, list.map(|list| (nb, list)))
+        let (rates, pairs) = rates::rates(team, &nb, p, &self.rate_inputs(a_x), terms, work);
+        (rates, pairs, nb)
     }
 
     fn rate_inputs(&self, a_x: f64) -> RateInputs {
@@ -299,7 +304,9 @@ impl SphModel {
         // and the pairs for its continuity pass at the same positions.
         let terms =
             if self.scheme == Scheme::Delta(Integrator::SymplecticEuler) { Terms::Momentum } else { Terms::All };
-        let (rates, pairs, kept) = self.rates(team, &self.particles, a_now, terms);
+        // The pair loops' buffers, kept from step to step (not if the step fails).
+        let mut work = std::mem::take(&mut self.work);
+        let (rates, pairs, nb) = self.rates(team, &self.particles, a_now, terms, &mut work);
         let mut dt = step_or_collapse(self.time_step(&rates)).map_err(fail)?;
         if dt >= remaining - 1e-6 * dt {
             dt = remaining;
@@ -313,18 +320,18 @@ impl SphModel {
                 (ab4_heun(&self.particles, &inc, dt), 0, collision_distance)
             }
             Scheme::Delta(Integrator::Midpoint) => {
-                let (new, pairs) = self.midpoint(team, &rates, dt, a_x(self.time + 0.5 * dt));
+                let (new, pairs) = self.midpoint(team, &rates, dt, a_x(self.time + 0.5 * dt), &mut work);
                 (new, pairs, DELTA_COLLISION * self.scene.dx())
             }
             Scheme::Delta(Integrator::SymplecticEuler) => {
-                let (nb, list) = kept.expect("the symplectic-Euler step keeps its pairs");
-                (self.symplectic_euler(team, &rates, dt, a_now, nb, &list), 0, DELTA_COLLISION * self.scene.dx())
+                (self.symplectic_euler(team, &rates, dt, a_now, nb, &work), 0, DELTA_COLLISION * self.scene.dx())
             }
         };
         check(&new, &self.eos).map_err(fail)?;
         let (l, ht) = (self.scene.tank.length, self.scene.tank.height);
         self.escaped += walls::collide(&mut new, &self.particles.x, &self.particles.y, l, ht, collision);
         self.particles = new;
+        self.work = work;
         if let Scheme::Seed { .. } = self.scheme {
             self.history.push(rates, self.last_dt);
         }
@@ -348,7 +355,7 @@ impl SphModel {
     /// The symplectic position-Verlet step (as in DualSPHysics): half a step with the rates now,
     /// rates at the midpoint, then the full step from them. The density update
     /// ρⁿ⁺¹ = ρⁿ (2 − ε)/(2 + ε), ε = −(ρ̇/ρ)^½ Δt, is the exact one for a constant divergence.
-    fn midpoint(&self, team: &Team, rates: &[f64], dt: f64, a_mid: f64) -> (Particles, u64) {
+    fn midpoint(&self, team: &Team, rates: &[f64], dt: f64, a_mid: f64, work: &mut PairList) -> (Particles, u64) {
         let p = &self.particles;
         let n = p.len();
         let h = 0.5 * dt;
@@ -360,7 +367,7 @@ impl SphModel {
             rho: (0..n).map(|i| p.rho[i] + h * rates[i]).collect(),
             m: p.m.clone(),
         };
-        let (mid, pairs, _) = self.rates(team, &half, a_mid, Terms::All);
+        let (mid, pairs, _) = self.rates(team, &half, a_mid, Terms::All, work);
         let u: Vec<f64> = (0..n).map(|i| p.u[i] + dt * mid[n + i]).collect();
         let v: Vec<f64> = (0..n).map(|i| p.v[i] + dt * mid[2 * n + i]).collect();
         let new = Particles {
@@ -550,9 +557,9 @@ mod tests {
         scene.delta.surface_diffusion = true;
         let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
         model.advance(0.2, &|t| 0.5 * t).unwrap();
-        let (all, all_pairs, _) = model.rates(&Team::solo(), &model.particles, 0.1, Terms::All);
-        let (momentum, pairs, kept) = model.rates(&Team::solo(), &model.particles, 0.1, Terms::Momentum);
-        let (nb, list) = kept.expect("momentum keeps its pairs");
+        let mut list = PairList::default();
+        let (all, all_pairs, _) = model.rates(&Team::solo(), &model.particles, 0.1, Terms::All, &mut list);
+        let (momentum, pairs, nb) = model.rates(&Team::solo(), &model.particles, 0.1, Terms::Momentum, &mut list);
         let drho = rates::continuity_over(&Team::solo(), &list, &nb, &model.particles, &model.rate_inputs(0.1));
         let n = model.particles.len();
         assert_eq!(drho, all[..n]);
@@ -581,7 +588,8 @@ mod tests {
     fn the_momentum_pass_sums_the_kernel_for_the_surface_weight() {
         let scene = faded_delta();
         let model = SphModel::with_initial_surface(&scene, |_| 0.0);
-        let (rates, _, _) = model.rates(&Team::solo(), &model.particles, 0.0, Terms::Momentum);
+        let (rates, _, _) =
+            model.rates(&Team::solo(), &model.particles, 0.0, Terms::Momentum, &mut PairList::default());
         let p = &model.particles;
         let (dx, top) = (scene.dx(), p.y.iter().fold(0.0, |m: f64, &y| m.max(y)));
         let (mut bulk, mut surface) = (0.0f64, 0.0f64);
@@ -606,8 +614,8 @@ mod tests {
         let scene = faded_delta();
         let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
         model.advance(0.3, &|_| 0.0).unwrap();
-        let (rates, _, kept) = model.rates(&Team::solo(), &model.particles, 0.0, Terms::Momentum);
-        let (mut nb, list) = kept.unwrap();
+        let mut list = PairList::default();
+        let (rates, _, mut nb) = model.rates(&Team::solo(), &model.particles, 0.0, Terms::Momentum, &mut list);
         let inputs = model.rate_inputs(0.0);
         let plain = rates::continuity_over(&Team::solo(), &list, &nb, &model.particles, &inputs);
         let n = model.particles.len();
@@ -651,7 +659,7 @@ mod tests {
             let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
             model.advance(0.3, &|t| 2.0 * t).unwrap();
             let a_x = 0.7;
-            let (rates, _, _) = model.rates(&Team::solo(), &model.particles, a_x, Terms::All);
+            let (rates, _, _) = model.rates(&Team::solo(), &model.particles, a_x, Terms::All, &mut PairList::default());
             let p = &model.particles;
             let nb = model.neighbourhood(p, &pressures(&model.eos, p), a_x);
             let c = model.rate_inputs(a_x);
