@@ -699,3 +699,75 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod pass_timing {
+    use super::*;
+
+    /// Times the passes of one step on a sloshing state (nx from `MB_NX`, default 60), the fastest of
+    /// 300 runs of each, for side-by-side comparisons of two builds (docs/speed.md):
+    /// `MB_NX=120 cargo test --release --lib time_pair_loops -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn time_pair_loops() {
+        let nx: usize = std::env::var("MB_NX").ok().and_then(|s| s.parse().ok()).unwrap_or(60);
+        let scene = Scene {
+            method: Method::Delta,
+            sph: crate::scene::SphSettings { nx, ..Default::default() },
+            ..Scene::default()
+        };
+        let mut model = SphModel::with_initial_surface(&scene, |x| 0.1 * (x - 1.5));
+        model.advance(0.05, &|t| 0.5 * t).unwrap();
+        let team = Team::solo();
+        let mut best = [f64::INFINITY; 4];
+        let time = |best: &mut f64, f: &mut dyn FnMut()| {
+            let t0 = std::time::Instant::now();
+            f();
+            *best = best.min(t0.elapsed().as_secs_f64() * 1e3);
+        };
+        let p = &model.particles;
+        let pressure = pressures(&model.eos, p);
+        let nb = model.neighbourhood(p, &pressure, 0.1);
+        let mut list = PairList::default();
+        let (_, pairs) =
+            rates::rates(&team, &nb, &model.particles, &model.rate_inputs(0.1), Terms::Momentum, &mut list);
+        for _ in 0..300 {
+            time(&mut best[0], &mut || {
+                std::hint::black_box(model.neighbourhood(p, &pressure, 0.1));
+            });
+            time(&mut best[1], &mut || {
+                std::hint::black_box(rates::rates(
+                    &team,
+                    &nb,
+                    &model.particles,
+                    &model.rate_inputs(0.1),
+                    Terms::Momentum,
+                    &mut list,
+                ));
+            });
+            time(&mut best[2], &mut || {
+                std::hint::black_box(rates::continuity_over(
+                    &team,
+                    &list,
+                    &nb,
+                    &model.particles,
+                    &model.rate_inputs(0.1),
+                ));
+            });
+            time(&mut best[3], &mut || {
+                std::hint::black_box(rates::rates(
+                    &team,
+                    &nb,
+                    &model.particles,
+                    &model.rate_inputs(0.1),
+                    Terms::All,
+                    &mut list,
+                ));
+            });
+        }
+        eprintln!(
+            "MB nx={nx} ({pairs} interactions): neighbourhood {:.3} ms, momentum {:.3} ms, continuity {:.3} ms, all {:.3} ms",
+            best[0], best[1], best[2], best[3]
+        );
+    }
+}
