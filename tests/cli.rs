@@ -321,6 +321,33 @@ fn thread_count_does_not_change_the_results() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// The δ-SPH pair terms run in AVX2 where the machine has it and in SSE2 elsewhere: bitwise the
+/// same results (with artificial viscosity and density diffusion, each a variant of the loop).
+#[test]
+fn the_vector_width_of_the_pair_loop_does_not_change_the_results() {
+    let dir = workdir("avx2");
+    let args = ["run", "--method", "delta", "--nx", "30", "--fill", "1", "--duration", "0.5", "--harmonic=2:1", "-q"];
+    let scene = "[delta]\nartificial_viscosity = 0.02\n";
+    std::fs::write(dir.join("viscous.toml"), scene).unwrap();
+    for (name, extra) in [("plain", vec![]), ("viscous", vec!["--scene", "viscous.toml"])] {
+        let mut files = Vec::new();
+        for avx2 in [true, false] {
+            let file = format!("{name}-{avx2}.csv");
+            let mut cmd = Command::new(env!("CARGO_BIN_EXE_slosh"));
+            cmd.args(args).args(&extra).args(["--out", &file]).current_dir(&dir);
+            if !avx2 {
+                cmd.env("SLOSH_NO_AVX2", "1");
+            }
+            let out = cmd.output().unwrap();
+            assert!(out.status.success(), "{}", stderr(&out));
+            files.push(std::fs::read_to_string(dir.join(&file)).unwrap());
+        }
+        assert!(files[0].lines().count() > 10);
+        assert_eq!(files[0], files[1], "{name}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 #[test]
 fn solver_failure_exits_2_and_keeps_the_results() {
     let dir = workdir("failure");
