@@ -146,7 +146,7 @@ def order(names, connections):
     return result
 
 
-ITERATION = {"tolerance": 1e-10, "absolute_tolerance": 0.0, "max_iterations": 50, "relaxation": 0.5}
+ITERATION = {"tolerance": 1e-10, "absolute_tolerance": 1e-9, "max_iterations": 50, "relaxation": 0.5}
 
 
 def run(system_path, work, algorithm=None, spec=None):

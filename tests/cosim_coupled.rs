@@ -7,6 +7,7 @@ mod common_cosim;
 use common_cosim::{column, scratch, system_file};
 use slosh::cosim::{CosimError, RunOptions, run_system};
 use std::f64::consts::PI;
+use std::path::Path;
 
 /// The tank of every test: the default 3 m × 3 m tank, 1 m wide, filled to H = 2 m, linear model.
 const TANK: &str = r#"parameters = { method = "linear", "linear.modes" = MODES, "linear.damping_ratio" = 0.0 }"#;
@@ -235,14 +236,16 @@ fn explicit_coupling_is_stable_exactly_while_the_support_outweighs_the_impulsive
 }
 
 /// At a short step the net force fed back starts as a small difference of two wall forces of
-/// 2·10⁴ N: its rounding noise is above the relative test of its own small value, so the default
-/// (relative only) cannot converge, and says to set the absolute floor, with which it does.
+/// 2·10⁴ N: its rounding noise is above the relative test of its own small value, so a relative-only
+/// test (absolute_tolerance = 0) cannot converge, and says to set the absolute floor; the default
+/// floor (10⁻⁹) converges.
 #[test]
 fn iterative_coupling_of_a_small_difference_converges_to_an_absolute_floor() {
     let dir = scratch("floor");
     // The FMUs' defaults (support: 5 t, T = 0.4 s; tank: the linear model, 16 modes), a 1 Hz ground motion.
     let ground = "[[source]]\nto = \"support.a_g\"\nharmonic = { amplitude = 1.0, frequency = 1.0 }";
-    let relative = system("iterative", 0.001, 0.01, "", 16, ground);
+    let floored = system("iterative", 0.001, 0.01, "", 16, ground);
+    let relative = format!("{floored}\n[iteration]\nabsolute_tolerance = 0\n");
     let e = run_system(&system_file(dir.path(), &relative), &RunOptions::default()).unwrap_err();
     assert!(
         matches!(
@@ -254,8 +257,30 @@ fn iterative_coupling_of_a_small_difference_converges_to_an_absolute_floor() {
         ) && e.to_string().contains("iteration.absolute_tolerance"),
         "{e}"
     );
-    let floored = format!("{relative}\n[iteration]\nabsolute_tolerance = 1e-9\n");
     let summary = run_system(&system_file(dir.path(), &floored), &RunOptions::default()).unwrap();
+    assert!(summary.iterations.1 <= 10, "{:?} iterations", summary.iterations);
+}
+
+/// The shipped example system runs under the iterative algorithm that the jacobi run's note
+/// recommends, at its own settings (it stopped at t = 0 on the rounding noise of the net force).
+#[test]
+fn the_example_system_runs_iteratively_at_its_defaults() {
+    let dir = scratch("example-iterative");
+    let example =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/coupled_system.toml")).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).display().to_string();
+    let text = example
+        .replace("algorithm = \"jacobi\"", "algorithm = \"iterative\"")
+        .replace("stop = 20.0", "stop = 0.5")
+        .replace("../fmu/slosh_support.fmu", "{support}")
+        .replace("../fmu/slosh_tank.fmu", "{tank}")
+        .replace("../records/", &format!("{root}/records/"))
+        .replace("../out/", "");
+    assert!(
+        text.contains("algorithm = \"iterative\"") && text.contains("stop = 0.5") && !text.contains("../"),
+        "{text}"
+    );
+    let summary = run_system(&system_file(dir.path(), &text), &RunOptions::default()).unwrap();
     assert!(summary.iterations.1 <= 10, "{:?} iterations", summary.iterations);
 }
 

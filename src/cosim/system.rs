@@ -9,7 +9,7 @@
 //!
 //! [iteration]            # only for "iterative" (these are the defaults)
 //! tolerance = 1e-10      # relative to the largest |value| the connection has carried
-//! absolute_tolerance = 0 # plus this floor, in the connection's unit (see `Iteration`)
+//! absolute_tolerance = 1e-9 # plus this floor, in the connection's SI unit (see `Iteration`)
 //! max_iterations = 50
 //! relaxation = 0.5       # first relaxation factor; later ones by Aitken's Δ² rule
 //!
@@ -95,10 +95,11 @@ pub struct Iteration {
     /// Convergence: every torn connection's change ≤ absolute_tolerance + tolerance × the largest
     /// |value| it has carried.
     pub tolerance: f64,
-    /// The floor of the test, in each connection's own unit (default 0: relative only). A value that
-    /// is a small difference of large ones — the tank's net force, two wall forces of 2·10⁴ N that
-    /// nearly cancel at rest — carries their rounding noise (≈ 4·10⁻¹² N), which no iteration
-    /// removes and a relative test of the small value can ask for.
+    /// The floor of the test, in each connection's own unit (default 10⁻⁹: far below anything
+    /// measurable in N, m/s² or N·m). A value that is a small difference of large ones — the tank's
+    /// net force, two wall forces of 2·10⁴ N that nearly cancel at rest — carries their rounding
+    /// noise (≈ 10⁻¹¹ N), which no iteration removes and a relative test of the small value asks
+    /// for: with no floor the coupled tank–support system could not pass its first step.
     pub absolute_tolerance: f64,
     pub max_iterations: usize,
     /// First relaxation factor ω₀ ∈ (0, 1]; the later ones follow Aitken's Δ² rule.
@@ -107,7 +108,7 @@ pub struct Iteration {
 
 impl Default for Iteration {
     fn default() -> Self {
-        Iteration { tolerance: 1e-10, absolute_tolerance: 0.0, max_iterations: 50, relaxation: 0.5 }
+        Iteration { tolerance: 1e-10, absolute_tolerance: 1e-9, max_iterations: 50, relaxation: 0.5 }
     }
 }
 
