@@ -211,6 +211,10 @@ fn unknown_keys_and_mistyped_parameters() {
     assert!(e.contains("unknown field `stpo`"), "{e}");
     let e = system_err(&TWO_FMUS.replace("method = \"linear\"", "method = \"linera\""));
     assert!(e.contains("fmu.tank.parameters.method") && e.contains("one of linear = 1"), "{e}");
+    // The refused value is named, whether an item's name or its number.
+    assert!(e.contains(r#"method = "linera" is not an item"#), "{e}");
+    let e = system_err(&TWO_FMUS.replace("method = \"linear\"", "method = 6"));
+    assert!(e.contains("method = 6 is not an item") && e.contains("nonlinear = 5"), "{e}");
     let e = system_err(&TWO_FMUS.replace("method = \"linear\"", "method = \"linear\", fill_height = \"high\""));
     assert!(e.contains("fmu.tank.parameters.fill_height") && e.contains("is Real but the value is string"), "{e}");
     let e = system_err(&TWO_FMUS.replace("method = \"linear\"", "methd = 1"));

@@ -314,7 +314,7 @@ fn bad_ssp_files_name_the_element_the_value_and_what_is_allowed() {
         ),
         (
             good.replace(r#"source="tank">"#, r#"source="tonk">"#),
-            &["ssd:Component name=\"tank\"/@source: \"tonk\": no such file in the SSD's folder"],
+            &["ssd:Component name=\"tank\"/@source: \"tonk\": no such file: ", "tonk (relative to the SSD's folder"],
         ),
         (
             good.replace(r#"<ssd:DefaultExperiment stopTime="1"/>"#, ""),
@@ -350,7 +350,12 @@ fn bad_ssp_files_name_the_element_the_value_and_what_is_allowed() {
     );
     std::fs::write(dir.path().join("tank.ssv"), tank_ssv().replace(r#"value="linear""#, r#"value="lineer""#)).unwrap();
     let e = ssd_error(dir.path(), &good, &options);
-    assert!(e.contains("`tank.method`: \"lineer\": method is an enumeration: one of linear = 1"), "{e}");
+    assert!(
+        e.contains(
+            "`tank.method`: \"lineer\": method = \"lineer\" is not an item: method is an enumeration, one of linear = 1"
+        ),
+        "{e}"
+    );
     // A system input nothing drives.
     std::fs::write(dir.path().join("tank.ssv"), tank_ssv()).unwrap();
     let e = ssd_error(dir.path(), &good, &SspOptions::default());

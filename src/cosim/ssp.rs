@@ -236,10 +236,16 @@ impl Builder<'_> {
         // Absolute: the shared check would take a relative path as relative to the SSD once more.
         let path = std::path::absolute(self.base.join(relative)).map_err(|e| Self::err(place, e.to_string()))?;
         if !path.exists() {
-            let mut held = files_under(self.base, self.base);
-            held.sort();
-            let what = if self.package { "the package" } else { "the SSD's folder" };
-            return refuse(&format!("no such file in {what} (it holds: {})", held.join(", ")));
+            if self.package {
+                let mut held = files_under(self.base, self.base);
+                held.sort();
+                return refuse(&format!("no such file in the package (it holds: {})", held.join(", ")));
+            }
+            // A bare SSD's sources may lie anywhere relative to it: name the file looked for.
+            return refuse(&format!(
+                "no such file: {} (relative to the SSD's folder; an FMU of this project is made by `slosh fmu`)",
+                path.display()
+            ));
         }
         Ok(path)
     }

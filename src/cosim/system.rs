@@ -353,12 +353,12 @@ pub fn typed_value(var: &ScalarVariable, v: &toml::Value) -> Result<StartValue, 
         (VariableType::Enumeration { items, .. }, T::Integer(x)) => {
             match items.iter().find(|(_, n)| i64::from(*n) == *x) {
                 Some((_, value)) => StartValue::Integer(*value),
-                None => return Err(enumeration_items(var, items)),
+                None => return Err(enumeration_items(var, v, items)),
             }
         }
         (VariableType::Enumeration { items, .. }, T::String(s)) => match items.iter().find(|(n, _)| n == s) {
             Some((_, value)) => StartValue::Integer(*value),
-            None => return Err(enumeration_items(var, items)),
+            None => return Err(enumeration_items(var, v, items)),
         },
         (VariableType::Boolean { .. }, T::Boolean(b)) => StartValue::Boolean(*b),
         (VariableType::String { .. }, T::String(s)) => StartValue::String(s.clone()),
@@ -459,9 +459,9 @@ pub(super) fn unit_conflict<'a>(a: Option<UnitRef<'a>>, b: Option<UnitRef<'a>>) 
     (!same).then_some((na, nb))
 }
 
-fn enumeration_items(var: &ScalarVariable, items: &[(String, i32)]) -> String {
+fn enumeration_items(var: &ScalarVariable, value: &toml::Value, items: &[(String, i32)]) -> String {
     let list: Vec<String> = items.iter().map(|(n, v)| format!("{n} = {v}")).collect();
-    format!("{} is an enumeration: one of {}", var.name, list.join(", "))
+    format!("{} = {value} is not an item: {} is an enumeration, one of {}", var.name, var.name, list.join(", "))
 }
 
 impl System {
