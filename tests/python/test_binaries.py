@@ -22,33 +22,28 @@ SHT_GNU_VERNEED = 0x6FFFFFFE
 GLIBC = (2, 17)
 
 
-def sections(elf: bytes) -> dict:
-    """Section name → (type, offset, size, link index, own index) of a little-endian ELF64 file."""
+def section_headers(elf: bytes) -> list:
+    """(name, type, offset, size, link) of every section of a little-endian ELF64 file, in order
+    (`link` is the index of a related section, e.g. a version table's string table)."""
     assert elf[:4] == b"\x7fELF" and elf[4] == 2 and elf[5] == 1, "a little-endian ELF64 file"
     (shoff,) = struct.unpack_from("<Q", elf, 0x28)
     shentsize, shnum, shstrndx = struct.unpack_from("<HHH", elf, 0x3A)
-    headers = [struct.unpack_from("<IIQQQQII", elf, shoff + i * shentsize) for i in range(shnum)]
-    names_at = headers[shstrndx][4]
+    raw = [struct.unpack_from("<IIQQQQII", elf, shoff + i * shentsize) for i in range(shnum)]
+    names_at = raw[shstrndx][4]
+    return [(c_string(elf, names_at + h[0]), h[1], h[4], h[5], h[6]) for h in raw]
 
-    def name(offset: int) -> str:
-        end = elf.index(b"\0", names_at + offset)
-        return elf[names_at + offset : end].decode()
 
-    return {name(h[0]): (h[1], h[4], h[5], h[6], i) for i, h in enumerate(headers)} | {"": headers}
+def c_string(elf: bytes, at: int) -> str:
+    return elf[at : elf.index(b"\0", at)].decode()
 
 
 def needed_versions(elf: bytes) -> set:
     """Every version a binary needs from its libraries, e.g. {"GLIBC_2.14", "GLIBC_2.2.5"}."""
-    table = sections(elf)
-    headers = table[""]
-    verneed = [s for k, s in table.items() if k and s[0] == SHT_GNU_VERNEED]
+    headers = section_headers(elf)
+    verneed = [h for h in headers if h[1] == SHT_GNU_VERNEED]
     assert len(verneed) == 1, "one .gnu.version_r section"
-    _, offset, _, link, _ = verneed[0]
-    strings = headers[link][4]
-
-    def string(at: int) -> str:
-        return elf[strings + at : elf.index(b"\0", strings + at)].decode()
-
+    _, _, offset, _, link = verneed[0]
+    strings = headers[link][2]
     versions = set()
     entry = offset
     while True:
@@ -56,7 +51,7 @@ def needed_versions(elf: bytes) -> set:
         at = entry + aux
         for _ in range(count):
             _, _, _, name, after = struct.unpack_from("<IHHII", elf, at)
-            versions.add(string(name))
+            versions.add(c_string(elf, strings + name))
             at += after
         if following == 0:
             return versions
@@ -86,7 +81,7 @@ def test_the_binary_loads_on_glibc_2_17(identifier):
 @pytest.mark.parametrize("identifier", sorted(FMUS))
 def test_the_binary_carries_no_debug_data(identifier):
     elf = binary(identifier)
-    names = [k for k in sections(elf) if k]
+    names = [h[0] for h in section_headers(elf)]
     assert not [n for n in names if n.startswith(".debug")], f"{identifier}.so has debug sections: {names}"
     assert ".symtab" not in names, f"{identifier}.so keeps its symbol table"
     assert ".dynsym" in names, "the exported FMI functions"
