@@ -272,16 +272,16 @@ fn plan(args: &RunArgs) -> Result<Plan, Failure> {
         scene.auto.tolerance = tol;
     }
     if scene.method == Method::Auto {
+        let a_x = |t: f64| args.scale * excitation.acceleration(t);
         // The amplitude the linear model predicts for this very excitation (or the free-decay start).
         let amplitude = match args.free_decay {
             Some(a) => a.abs(),
-            None => slosh::auto::linear_peak(&scene, &|t| args.scale * excitation.acceleration(t), duration)?,
+            None => slosh::auto::linear_peak(&scene, &a_x, duration)?,
         };
         // Rule 4: where linear theory is not enough, the nonlinear model is run over the excitation
         // (about a second for a 40 s record) to see whether it follows it to its end.
-        let nonlinear = (slosh::auto::linear_error(&scene, amplitude) > scene.auto.tolerance).then(|| {
-            slosh::auto::nonlinear_run(&scene, args.free_decay, &|t| args.scale * excitation.acceleration(t), duration)
-        });
+        let nonlinear = (slosh::auto::linear_error(&scene, amplitude) > scene.auto.tolerance)
+            .then(|| slosh::auto::nonlinear_run(&scene, args.free_decay, &a_x, duration));
         let (resolved, choice) = slosh::auto::resolve(&scene, amplitude, scene.auto.tolerance, nonlinear.as_ref());
         // The choice is progress (--quiet hides it), unless it could not meet the tolerance.
         if let Some(choice) = choice.filter(|c| !args.quiet || !c.within_tolerance) {
