@@ -266,15 +266,14 @@ fn iterative_coupling_of_a_small_difference_converges_to_an_absolute_floor() {
 #[test]
 fn the_example_system_runs_iteratively_at_its_defaults() {
     let dir = scratch("example-iterative");
-    let example =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/coupled_system.toml")).unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).display().to_string();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let example = std::fs::read_to_string(root.join("examples/coupled_system.toml")).unwrap();
     let text = example
         .replace("algorithm = \"jacobi\"", "algorithm = \"iterative\"")
         .replace("stop = 20.0", "stop = 0.5")
         .replace("../fmu/slosh_support.fmu", "{support}")
         .replace("../fmu/slosh_tank.fmu", "{tank}")
-        .replace("../records/", &format!("{root}/records/"))
+        .replace("../records/", &format!("{}/records/", root.display()))
         .replace("../out/", "");
     assert!(
         text.contains("algorithm = \"iterative\"") && text.contains("stop = 0.5") && !text.contains("../"),
